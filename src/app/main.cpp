@@ -1,1 +1,38 @@
-int main() { return 0; }
+// vvis: the command line. Exit status 0 on success, 2 for bad arguments or bad input (with a
+// message naming the file and the field), 1 for internal failure (DESIGN.md section 8).
+#include <cstdio>
+#include <exception>
+
+#include "app/commands.h"
+#include "core/error.h"
+
+int main(int argc, char** argv) {
+    CLI::App app{"vvis: volume rendering of 3D scalar fields", "vvis"};
+    app.require_subcommand(1);
+    app.set_version_flag("--version", "vvis 0.1");
+    vvis::app::add_info_command(app);
+    vvis::app::add_convert_command(app);
+    vvis::app::add_histogram_command(app);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForAllHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForVersion& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        app.exit(e);
+        return 2;
+    } catch (const vvis::InputError& e) {
+        std::fprintf(stderr, "vvis: %s\n", e.what());
+        return 2;
+    } catch (const std::bad_alloc&) {
+        std::fprintf(stderr, "vvis: out of memory\n");
+        return 1;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "vvis: internal error: %s\n", e.what());
+        return 1;
+    }
+    return 0;
+}

@@ -1,0 +1,61 @@
+// vvis convert IN... -o OUT: any readable input to any writable format, chosen by OUT's
+// extension. The output is written to a temporary file and renamed.
+#include <chrono>
+#include <cstdio>
+#include <string>
+
+#include "app/commands.h"
+#include "core/error.h"
+
+namespace vvis::app {
+
+void add_convert_command(CLI::App& app) {
+    auto* cmd = app.add_subcommand(
+        "convert", "convert a volume (or a TIFF series: several files, a glob, or one "
+                   "multi-page TIFF) to the format of OUT's extension");
+    auto files = std::make_shared<std::vector<std::string>>();
+    auto input = std::make_shared<InputOptions>();
+    auto out = std::make_shared<std::string>();
+    auto gzip = std::make_shared<bool>(false);
+    auto bits = std::make_shared<int>(0);
+    cmd->add_option("IN", *files, "input volume file(s)")->required();
+    cmd->add_option("-o,--output", *out,
+                    "output file: .dat .fld .nrrd .nhdr .nii .nii.gz .mhd .mha .den .raw")
+        ->required();
+    cmd->add_flag("--gzip", *gzip, "NRRD: gzip-compress the data");
+    cmd->add_option("--bits", *bits, "uint16 only: bits stored (e.g. 12 for CT)")
+        ->check(CLI::Range(1, 16));
+    add_input_options(*cmd, *input);
+    cmd->callback([=]() {
+        for (const std::string& f : *files)
+            if (f == *out)
+                throw InputError(*out, "--output",
+                                 "is also an input; choose another name so the input stays");
+        const auto t0 = std::chrono::steady_clock::now();
+        Volume v = read_volume(*files, to_read_options(*input));
+        if (*bits) {
+            if (v.type() != VoxelType::UInt16)
+                throw InputError(*out, "--bits", "applies to uint16 volumes only");
+            if (v.value_max() >= double(uint32_t(1) << *bits))
+                throw InputError(*out, "--bits",
+                                 "the data holds values up to " +
+                                     std::to_string(int64_t(v.value_max())) +
+                                     ", more than " + std::to_string(*bits) + " bits");
+            v.set_bits_stored(*bits);
+        }
+        const auto t1 = std::chrono::steady_clock::now();
+        WriteOptions w;
+        w.gzip = *gzip;
+        write_volume(v, *out, w);
+        const auto t2 = std::chrono::steady_clock::now();
+        const auto ms = [](auto a, auto b) {
+            return std::chrono::duration<double, std::milli>(b - a).count();
+        };
+        std::printf("%s: %lld x %lld x %lld %s -> %s (read %.0f ms, wrote %.0f ms)\n",
+                    v.source.c_str(), (long long)v.dims().x, (long long)v.dims().y,
+                    (long long)v.dims().z, voxel_type_name(v.type()), out->c_str(), ms(t0, t1),
+                    ms(t1, t2));
+    });
+}
+
+}  // namespace vvis::app

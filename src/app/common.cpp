@@ -1,0 +1,47 @@
+#include <cstdio>
+
+#include "app/commands.h"
+#include "core/error.h"
+#include "core/io/io_util.h"
+
+namespace vvis::app {
+
+void add_input_options(CLI::App& cmd, InputOptions& options) {
+    cmd.add_option("--raw", options.raw,
+                   "read a headerless file laid out as WxHxD:type[:endian], type "
+                   "uint8|uint16|int16|float32, endian little|big");
+    cmd.add_option("--spacing", options.spacing,
+                   "voxel spacing X,Y,Z in world units (overrides the file; TIFF series and "
+                   ".fld files without extents default to 1,1,1)");
+}
+
+ReadOptions to_read_options(const InputOptions& options) {
+    ReadOptions r;
+    r.raw_description = options.raw;
+    if (!options.spacing.empty()) r.spacing = parse_spacing(options.spacing, "--spacing");
+    return r;
+}
+
+Spacing parse_spacing(const std::string& text, const std::string& field) {
+    std::string spaced = text;
+    for (char& c : spaced)
+        if (c == ',' || c == 'x') c = ' ';
+    const std::vector<double> v = io::parse_doubles(spaced, 3, "command line", field);
+    const Spacing s{v[0], v[1], v[2]};
+    check_spacing(s, "command line", field);
+    return s;
+}
+
+std::string human_bytes(double bytes) {
+    const char* units[] = {"B", "KiB", "MiB", "GiB", "TiB"};
+    int u = 0;
+    while (bytes >= 1024 && u < 4) {
+        bytes /= 1024;
+        ++u;
+    }
+    char buf[64];
+    std::snprintf(buf, sizeof buf, u == 0 ? "%.0f %s" : "%.1f %s", bytes, units[u]);
+    return buf;
+}
+
+}  // namespace vvis::app

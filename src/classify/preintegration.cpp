@@ -1,0 +1,244 @@
+#include "classify/preintegration.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "classify/optics.h"
+#include "core/error.h"
+
+namespace vvis {
+
+DensityProfile density_profile(const TransferFunction& tf, double sx, int bins) {
+    VVIS_CHECK(bins >= 2 && sx > 0);
+    DensityProfile p;
+    p.tau.resize(size_t(bins));
+    p.emission.resize(size_t(bins));
+    p.diffuse.resize(size_t(bins));
+    p.specular.resize(size_t(bins));
+    p.glossiness.assign(size_t(bins), 1.0f);
+    for (int k = 0; k < bins; ++k) {
+        const double d = double(k) / double(bins - 1);
+        for (const TfItem& item : tf.items) {
+            if (!item.enabled) continue;
+            double g = 0.5;
+            bool contains = false;
+            if (const auto* b = std::get_if<BoxItem>(&item.shape)) {
+                contains = b->density.contains(d);
+                g = std::clamp(0.5, b->gradient.min, b->gradient.max);
+            } else if (const auto* c = std::get_if<CurveItem>(&item.shape)) {
+                contains = d >= c->points.front().density && d <= c->points.back().density;
+            } else {
+                const auto& t = std::get<TriangleItem>(item.shape);
+                contains = std::fabs(d - t.density) <= t.half_width;
+                g = t.gradient_max;
+            }
+            if (!contains) continue;
+            const Material m = item_material(item, d, g, sx);
+            p.tau[size_t(k)] = m.tau;
+            p.emission[size_t(k)] = m.emission;
+            p.diffuse[size_t(k)] = m.diffuse;
+            p.specular[size_t(k)] = m.specular;
+            p.glossiness[size_t(k)] = m.glossiness;
+            break;
+        }
+    }
+    return p;
+}
+
+namespace {
+
+// 8-point Gauss-Legendre nodes and weights on [-1, 1] (Abramowitz & Stegun, table 25.4).
+constexpr double kGaussX[4] = {0.1834346424956498, 0.5255324099163290, 0.7966664774136267,
+                               0.9602898564975363};
+constexpr double kGaussW[4] = {0.3626837833783620, 0.3137066661518959, 0.2223810344533745,
+                               0.1012285362903763};
+
+struct Accum {
+    double c[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};  // emission, diffuse, specular RGB
+};
+
+inline void add_components(double* out, double w, const Rgb& e0, const Rgb& e1, double f,
+                           int offset) {
+    out[offset + 0] += w * (e0.r + f * (e1.r - e0.r));
+    out[offset + 1] += w * (e0.g + f * (e1.g - e0.g));
+    out[offset + 2] += w * (e0.b + f * (e1.b - e0.b));
+}
+
+}  // namespace
+
+PreIntegrated integrate_segment_profile(const DensityProfile& p, double front, double back,
+                                        double delta) {
+    const int bins = int(p.tau.size());
+    const double scale = double(bins - 1);
+    const double xf = std::clamp(front, 0.0, 1.0) * scale;
+    const double xb = std::clamp(back, 0.0, 1.0) * scale;
+    const auto value_at = [&](double x, int k0) {  // tau at bin coordinate x in [k0, k0+1]
+        const int k1 = std::min(k0 + 1, bins - 1);
+        return p.tau[size_t(k0)] + (x - k0) * (p.tau[size_t(k1)] - p.tau[size_t(k0)]);
+    };
+    if (std::fabs(xb - xf) < 1e-9) {  // the diagonal: constant density along the segment
+        const int k0 = std::clamp(int(std::floor(xf)), 0, bins - 2);
+        const double f = xf - k0, tau = value_at(xf, k0);
+        const double w = segment_emission_weight(tau, delta);
+        const auto mix = [&](const std::vector<Rgb>& v) {
+            const Rgb& a = v[size_t(k0)];
+            const Rgb& b = v[size_t(k0 + 1)];
+            return Rgb{float(w * (a.r + f * (b.r - a.r))), float(w * (a.g + f * (b.g - a.g))),
+                       float(w * (a.b + f * (b.b - a.b)))};
+        };
+        PreIntegrated r;
+        r.alpha = float(segment_alpha(tau, delta));
+        r.emission = mix(p.emission);
+        r.diffuse = mix(p.diffuse);
+        r.specular = mix(p.specular);
+        return r;
+    }
+    Accum acc;
+    double depth = 0;  // optical depth accumulated so far
+    // Walk the segment through the bin intervals it crosses; u in [0,1] along the segment.
+    const double dir = xb >= xf ? 1.0 : -1.0;
+    double x = xf;
+    while (true) {
+        const double remaining = (xb - x) * dir;
+        if (remaining <= 1e-12) break;
+        int k0 = int(std::floor(x));
+        if (dir < 0 && double(k0) == x) k0 -= 1;
+        k0 = std::clamp(k0, 0, bins - 2);
+        const double edge = dir > 0 ? double(k0 + 1) : double(k0);
+        const double x_end = dir > 0 ? std::min(edge, xb) : std::max(edge, xb);
+        const double span_u = std::fabs(x_end - x) / std::fabs(xb - xf);
+        const double length = span_u * delta;
+        const double tau_a = value_at(x, k0), tau_b = value_at(x_end, k0);
+        // Subdivide so no panel has optical depth above 1.
+        const double od = 0.5 * (tau_a + tau_b) * length;
+        const int panels = std::max(1, int(std::ceil(od)));
+        for (int q = 0; q < panels; ++q) {
+            const double xa = x + (x_end - x) * q / panels;
+            const double xz = x + (x_end - x) * (q + 1) / panels;
+            const double len = length / panels;
+            const double ta = value_at(xa, k0), tz = value_at(xz, k0);
+            for (int g = 0; g < 8; ++g) {
+                const double node = g < 4 ? -kGaussX[3 - g] : kGaussX[g - 4];
+                const double w = (g < 4 ? kGaussW[3 - g] : kGaussW[g - 4]) * 0.5 * len;
+                const double s = 0.5 * (node + 1);  // fraction along the panel
+                // Exact optical depth inside the panel: tau linear from ta to tz.
+                const double od_in = len * (ta * s + 0.5 * (tz - ta) * s * s);
+                const double atten = std::exp(-(depth + od_in));
+                const double xs = xa + (xz - xa) * s;
+                const int kk = std::clamp(int(std::floor(xs)), 0, bins - 2);
+                const double f = xs - kk;
+                add_components(acc.c, w * atten, p.emission[size_t(kk)], p.emission[size_t(kk + 1)], f, 0);
+                add_components(acc.c, w * atten, p.diffuse[size_t(kk)], p.diffuse[size_t(kk + 1)], f, 3);
+                add_components(acc.c, w * atten, p.specular[size_t(kk)], p.specular[size_t(kk + 1)], f, 6);
+            }
+            depth += 0.5 * (ta + tz) * len;
+        }
+        x = x_end;
+        if (depth > 40) break;  // transmittance below 4e-18
+    }
+    PreIntegrated r;
+    r.alpha = float(-std::expm1(-depth));
+    r.emission = {float(acc.c[0]), float(acc.c[1]), float(acc.c[2])};
+    r.diffuse = {float(acc.c[3]), float(acc.c[4]), float(acc.c[5])};
+    r.specular = {float(acc.c[6]), float(acc.c[7]), float(acc.c[8])};
+    return r;
+}
+
+namespace {
+
+PreIntegrated constant_segment(const DensityProfile& p, int k, double delta) {
+    const double tau = p.tau[size_t(k)];
+    const double w = segment_emission_weight(tau, delta);
+    PreIntegrated r;
+    r.alpha = float(segment_alpha(tau, delta));
+    const auto sc = [w](const Rgb& c) { return Rgb{float(c.r * w), float(c.g * w), float(c.b * w)}; };
+    r.emission = sc(p.emission[size_t(k)]);
+    r.diffuse = sc(p.diffuse[size_t(k)]);
+    r.specular = sc(p.specular[size_t(k)]);
+    return r;
+}
+
+template <class Real>
+void build_alpha(const DensityProfile& p, double delta, std::vector<float>& alpha) {
+    const int n = int(p.tau.size());
+    const Real h = Real(1) / Real(n - 1);
+    std::vector<Real> integral(size_t(n), Real(0));  // T(d_k) by the trapezoid rule
+    for (int k = 1; k < n; ++k)
+        integral[size_t(k)] = integral[size_t(k - 1)] +
+                              h * (Real(p.tau[size_t(k - 1)]) + Real(p.tau[size_t(k)])) / Real(2);
+    tbb::parallel_for(0, n, [&](int i) {
+        for (int j = 0; j < n; ++j) {
+            Real mean_tau;
+            if (i == j) {
+                mean_tau = Real(p.tau[size_t(i)]);
+            } else {
+                mean_tau = (integral[size_t(j)] - integral[size_t(i)]) / (Real(j - i) * h);
+            }
+            alpha[size_t(i) * size_t(n) + size_t(j)] = float(-std::expm1(-Real(delta) * mean_tau));
+        }
+    });
+}
+
+}  // namespace
+
+PreIntegrationTable::PreIntegrationTable(const TransferFunction& tf, double sx,
+                                         const PreIntegrationOptions& o)
+    : PreIntegrationTable(density_profile(tf, sx, o.bins), o) {}
+
+PreIntegrationTable::PreIntegrationTable(DensityProfile profile, const PreIntegrationOptions& o)
+    : bins_(int(profile.tau.size())), options_(o), profile_(std::move(profile)) {
+    options_.bins = bins_;
+    VVIS_CHECK(bins_ >= 2 && o.delta > 0);
+    VVIS_CHECK(profile_.emission.size() == profile_.tau.size() &&
+               profile_.diffuse.size() == profile_.tau.size() &&
+               profile_.specular.size() == profile_.tau.size() &&
+               profile_.glossiness.size() == profile_.tau.size());
+    const int n = bins_;
+    alpha_.assign(size_t(n) * size_t(n), 0.0f);
+    if (o.double_precision) build_alpha<double>(profile_, o.delta, alpha_);
+    else build_alpha<float>(profile_, o.delta, alpha_);
+    if (o.color == PreIntegrationColor::None) return;
+    colors_.assign(size_t(n) * size_t(n), std::array<Rgb, 3>{});
+    if (o.color == PreIntegrationColor::MeanValue) {
+        // vvis manual eq. 6.6: the plain mean of each component over the segment, times delta.
+        std::vector<double> prefix(size_t(n) * 9, 0.0);
+        const auto comp = [&](int k, int c) -> double {
+            const Rgb& v = c < 3 ? profile_.emission[size_t(k)]
+                           : c < 6 ? profile_.diffuse[size_t(k)] : profile_.specular[size_t(k)];
+            return c % 3 == 0 ? v.r : c % 3 == 1 ? v.g : v.b;
+        };
+        for (int k = 1; k < n; ++k)
+            for (int c = 0; c < 9; ++c)
+                prefix[size_t(k) * 9 + c] =
+                    prefix[size_t(k - 1) * 9 + c] + 0.5 * (comp(k - 1, c) + comp(k, c));
+        tbb::parallel_for(0, n, [&](int i) {
+            for (int j = 0; j < n; ++j) {
+                double m[9];
+                for (int c = 0; c < 9; ++c)
+                    m[c] = (i == j ? comp(i, c)
+                                   : (prefix[size_t(j) * 9 + c] - prefix[size_t(i) * 9 + c]) /
+                                         double(j - i)) * o.delta;
+                colors_[size_t(i) * size_t(n) + size_t(j)] = {
+                    Rgb{float(m[0]), float(m[1]), float(m[2])},
+                    Rgb{float(m[3]), float(m[4]), float(m[5])},
+                    Rgb{float(m[6]), float(m[7]), float(m[8])}};
+            }
+        });
+        return;
+    }
+    tbb::parallel_for(0, n, [&](int i) {
+        const double df = double(i) / double(n - 1);
+        for (int j = 0; j < n; ++j) {
+            // The opacity stays the integral-function one computed above.
+            const PreIntegrated e =
+                i == j ? constant_segment(profile_, i, o.delta)
+                       : integrate_segment_profile(profile_, df, double(j) / double(n - 1),
+                                                   o.delta);
+            colors_[size_t(i) * size_t(n) + size_t(j)] = {e.emission, e.diffuse, e.specular};
+        }
+    });
+}
+
+}  // namespace vvis
