@@ -5,7 +5,6 @@
 #include <sys/stat.h>
 #include <cmath>
 #include <cstring>
-#include <limits>
 
 #include "core/error.h"
 #include "core/io/formats.h"
@@ -15,65 +14,11 @@
 namespace vvis {
 namespace {
 
+using test::expect_input_error;
+using test::expect_same_volume;
 using test::TempDir;
 using test::write_binary;
 using test::write_text;
-
-// Runs f, expects an InputError whose message names the file and the field.
-template <class F>
-void expect_input_error(F&& f, const std::string& file, const std::string& field) {
-    try {
-        f();
-        FAIL() << "expected InputError naming " << file << " and " << field;
-    } catch (const InputError& e) {
-        const std::string what = e.what();
-        EXPECT_NE(what.find(file), std::string::npos) << what;
-        EXPECT_NE(what.find(field), std::string::npos) << what;
-        EXPECT_EQ(e.field(), field) << what;
-    }
-}
-
-std::vector<uint8_t> read_all(const std::string& path) {
-    return io::read_file(path);
-}
-
-// A small volume of the given type whose voxels differ and cover awkward values.
-Volume pattern_volume(VoxelType type, Dims dims, Spacing spacing) {
-    Volume vol(dims, type, spacing);
-    const size_t n = size_t(vol.voxel_count());
-    visit_voxels(vol, [n](auto* p) {
-        using T = std::remove_pointer_t<decltype(p)>;
-        for (size_t i = 0; i < n; ++i) {
-            if constexpr (std::is_same_v<T, float>) {
-                p[i] = float(i) * 0.37f - 11.0f;
-            } else if constexpr (std::is_same_v<T, int16_t>) {
-                p[i] = int16_t(int(i * 977) % 65536 - 32768);
-            } else {
-                p[i] = T(i * 7919 + 13);
-            }
-        }
-        if constexpr (std::is_same_v<T, float>) {
-            p[0] = std::numeric_limits<float>::quiet_NaN();
-            p[1] = -0.0f;
-            p[2] = std::numeric_limits<float>::denorm_min();
-            p[3] = std::numeric_limits<float>::max();
-            p[4] = -std::numeric_limits<float>::infinity();
-        }
-    });
-    vol.update_value_range();
-    return vol;
-}
-
-void expect_same_volume(const Volume& a, const Volume& b) {
-    EXPECT_EQ(a.dims(), b.dims());
-    EXPECT_EQ(a.type(), b.type());
-    EXPECT_EQ(a.spacing().x, b.spacing().x);
-    EXPECT_EQ(a.spacing().y, b.spacing().y);
-    EXPECT_EQ(a.spacing().z, b.spacing().z);
-    EXPECT_EQ(a.bits_stored(), b.bits_stored());
-    ASSERT_EQ(a.byte_count(), b.byte_count());
-    EXPECT_EQ(std::memcmp(a.bytes(), b.bytes(), a.byte_count()), 0);
-}
 
 std::string header(const std::string& resolution, const std::string& format,
                    const std::string& extra = "") {
@@ -92,7 +37,7 @@ TEST(DatIo, ReadsSharedBrainsmall) {
     EXPECT_EQ(vol.format, "dat");
     EXPECT_EQ(vol.source, path);
     // Voxel (x, y, z) is byte z*Y*X + y*X + x of the raw file.
-    const std::vector<uint8_t> raw = read_all(test::shared_data("brainsmall.raw"));
+    const std::vector<uint8_t> raw = test::read_binary(test::shared_data("brainsmall.raw"));
     ASSERT_EQ(raw.size(), vol.byte_count());
     for (int64_t z : {0, 41, 83})
         for (int64_t y : {0, 64, 127})
@@ -111,11 +56,10 @@ TEST(DatIo, BundledBrainsmallMatchesShared) {
 
 TEST(DatIo, RoundTripsEveryTypeBitExactly) {
     const Spacing aniso{0.1, 0.7, 3.3};
-    for (VoxelType type :
-         {VoxelType::UInt8, VoxelType::UInt16, VoxelType::Int16, VoxelType::Float32}) {
+    for (VoxelType type : test::kAllVoxelTypes) {
         SCOPED_TRACE(voxel_type_name(type));
         TempDir dir;
-        Volume vol = pattern_volume(type, {5, 4, 3}, aniso);
+        Volume vol = test::edge_value_volume(type, {5, 4, 3}, aniso);
         const std::string path = dir.file("vol.dat");
         io::write_dat(vol, path);
         struct stat st;
@@ -134,7 +78,7 @@ TEST(DatIo, RoundTripsBitsStored) {
     vol.set_bits_stored(12);
     vol.update_value_range();
     io::write_dat(vol, dir.file("ct.dat"));
-    const std::vector<uint8_t> text = read_all(dir.file("ct.dat"));
+    const std::vector<uint8_t> text = test::read_binary(dir.file("ct.dat"));
     const std::string header_text(text.begin(), text.end());
     EXPECT_NE(header_text.find("Format: USHORT\n"), std::string::npos) << header_text;
     EXPECT_NE(header_text.find("BitsStored: 12\n"), std::string::npos) << header_text;
@@ -323,7 +267,7 @@ TEST_F(DatBadInput, HeaderDoesNotExist) {
 
 TEST(DatIo, WriterRefusesRawAsHeaderName) {
     TempDir dir;
-    const Volume vol = pattern_volume(VoxelType::UInt8, {2, 2, 2}, {});
+    const Volume vol = test::edge_value_volume(VoxelType::UInt8, {2, 2, 2}, {});
     expect_input_error([&] { io::write_dat(vol, dir.file("v.raw")); }, "v.raw", "path");
 }
 

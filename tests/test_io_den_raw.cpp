@@ -4,7 +4,6 @@
 #include <sys/stat.h>
 
 #include <cstring>
-#include <limits>
 
 #include "core/error.h"
 #include "core/io/formats.h"
@@ -14,53 +13,10 @@
 namespace vvis {
 namespace {
 
+using test::expect_input_error;
+using test::expect_same_voxels;
 using test::TempDir;
 using test::write_binary;
-
-template <class F>
-void expect_input_error(F&& f, const std::string& file, const std::string& field) {
-    try {
-        f();
-        FAIL() << "expected InputError naming " << file << " and " << field;
-    } catch (const InputError& e) {
-        const std::string what = e.what();
-        EXPECT_NE(what.find(file), std::string::npos) << what;
-        EXPECT_NE(what.find(field), std::string::npos) << what;
-        EXPECT_EQ(e.field(), field) << what;
-    }
-}
-
-Volume pattern_volume(VoxelType type, Dims dims) {
-    Volume vol(dims, type);
-    const size_t n = size_t(vol.voxel_count());
-    visit_voxels(vol, [n](auto* p) {
-        using T = std::remove_pointer_t<decltype(p)>;
-        for (size_t i = 0; i < n; ++i) {
-            if constexpr (std::is_same_v<T, float>) {
-                p[i] = float(i) * 97.25f - (i % 2 ? 3000.0f : 0.0f);
-            } else {
-                p[i] = T(uint64_t(i) * 2654435761u >> 7);  // wraps: every bit pattern mixes
-            }
-        }
-        if constexpr (std::is_same_v<T, float>) {
-            p[0] = std::numeric_limits<float>::quiet_NaN();
-            p[1] = -0.0f;
-            p[2] = std::numeric_limits<float>::denorm_min();
-        } else {
-            p[0] = std::numeric_limits<T>::max();
-            p[1] = std::numeric_limits<T>::lowest();
-        }
-    });
-    vol.update_value_range();
-    return vol;
-}
-
-void expect_same_voxels(const Volume& a, const Volume& b) {
-    EXPECT_EQ(a.dims(), b.dims());
-    EXPECT_EQ(a.type(), b.type());
-    ASSERT_EQ(a.byte_count(), b.byte_count());
-    EXPECT_EQ(std::memcmp(a.bytes(), b.bytes(), a.byte_count()), 0);
-}
 
 uint16_t le16(const std::vector<uint8_t>& b, size_t at) {
     return uint16_t(b[at] | b[at + 1] << 8);
@@ -70,7 +26,7 @@ uint16_t le16(const std::vector<uint8_t>& b, size_t at) {
 
 TEST(DenIo, HeaderLayout) {
     TempDir dir;
-    const Volume vol = pattern_volume(VoxelType::UInt8, {5, 4, 3});
+    const Volume vol = test::edge_value_volume(VoxelType::UInt8, {5, 4, 3});
     io::write_den(vol, dir.file("v.den"));
     const std::vector<uint8_t> b = io::read_file(dir.file("v.den"));
     ASSERT_EQ(b.size(), 62u + 60u);
@@ -91,7 +47,7 @@ TEST(DenIo, HeaderLayout) {
 
 TEST(DenIo, RoundTripsUint8BitExactly) {
     TempDir dir;
-    Volume vol = pattern_volume(VoxelType::UInt8, {7, 3, 2});
+    Volume vol = test::edge_value_volume(VoxelType::UInt8, {7, 3, 2});
     vol.set_spacing({0.5, 2, 3});  // .den stores no spacing
     io::write_den(vol, dir.file("v.den"));
     const Volume back = io::read_den(dir.file("v.den"));
@@ -104,7 +60,7 @@ TEST(DenIo, RoundTripsUint8BitExactly) {
 
 TEST(DenIo, ReadsBigEndianHeaderByItsMagic) {
     TempDir dir;
-    const Volume vol = pattern_volume(VoxelType::UInt8, {3, 2, 2});
+    const Volume vol = test::edge_value_volume(VoxelType::UInt8, {3, 2, 2});
     io::write_den(vol, dir.file("le.den"));
     std::vector<uint8_t> b = io::read_file(dir.file("le.den"));
     io::swap_bytes(b.data(), 29, 2);      // 29 shorts
@@ -128,7 +84,7 @@ TEST(DenIo, VolPackBrainsmallWhenInstalled) {
 class DenBadInput : public ::testing::Test {
   protected:
     void SetUp() override {
-        io::write_den(pattern_volume(VoxelType::UInt8, {4, 3, 2}), path());
+        io::write_den(test::edge_value_volume(VoxelType::UInt8, {4, 3, 2}), path());
         bytes = io::read_file(path());
     }
     void expect_error(const std::string& field) {
@@ -217,11 +173,10 @@ TEST(DenIo, WriterRefusesDimsBeyondShort) {
 // ---- raw ----
 
 TEST(RawIo, RoundTripsEveryTypeBitExactly) {
-    for (VoxelType type :
-         {VoxelType::UInt8, VoxelType::UInt16, VoxelType::Int16, VoxelType::Float32}) {
+    for (VoxelType type : test::kAllVoxelTypes) {
         SCOPED_TRACE(voxel_type_name(type));
         TempDir dir;
-        const Volume vol = pattern_volume(type, {5, 4, 3});
+        const Volume vol = test::edge_value_volume(type, {5, 4, 3});
         io::write_raw(vol, dir.file("v.raw"));
         EXPECT_EQ(io::file_size(dir.file("v.raw")), vol.byte_count());
         const Volume back =

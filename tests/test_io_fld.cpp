@@ -4,7 +4,6 @@
 
 #include <cmath>
 #include <cstring>
-#include <limits>
 
 #include "core/error.h"
 #include "core/io/formats.h"
@@ -14,21 +13,10 @@
 namespace vvis {
 namespace {
 
+using test::expect_input_error;
+using test::expect_same_volume;
 using test::TempDir;
 using test::write_binary;
-
-template <class F>
-void expect_input_error(F&& f, const std::string& file, const std::string& field) {
-    try {
-        f();
-        FAIL() << "expected InputError naming " << file << " and " << field;
-    } catch (const InputError& e) {
-        const std::string what = e.what();
-        EXPECT_NE(what.find(file), std::string::npos) << what;
-        EXPECT_NE(what.find(field), std::string::npos) << what;
-        EXPECT_EQ(e.field(), field) << what;
-    }
-}
 
 void write_fld_file(const std::string& path, const std::string& header,
                     const std::vector<uint8_t>& data) {
@@ -43,16 +31,6 @@ std::string uniform_header(const std::string& dims, const std::string& data,
     const std::vector<std::string> d = io::split_ws(dims);
     for (size_t i = 0; i < d.size(); ++i) h += "dim" + std::to_string(i + 1) + "=" + d[i] + "\n";
     return h + "nspace=3\nveclen=1\ndata=" + data + "\nfield=uniform\n" + extra;
-}
-
-void expect_same_volume(const Volume& a, const Volume& b) {
-    EXPECT_EQ(a.dims(), b.dims());
-    EXPECT_EQ(a.type(), b.type());
-    EXPECT_EQ(a.spacing().x, b.spacing().x);
-    EXPECT_EQ(a.spacing().y, b.spacing().y);
-    EXPECT_EQ(a.spacing().z, b.spacing().z);
-    ASSERT_EQ(a.byte_count(), b.byte_count());
-    EXPECT_EQ(std::memcmp(a.bytes(), b.bytes(), a.byte_count()), 0);
 }
 
 TEST(FldIo, ReadsSharedHeartCt) {
@@ -78,18 +56,7 @@ TEST(FldIo, RoundTripsEveryTypeBitExactly) {
     for (VoxelType type : {VoxelType::UInt8, VoxelType::Int16, VoxelType::Float32}) {
         SCOPED_TRACE(voxel_type_name(type));
         TempDir dir;
-        Volume vol({5, 4, 3}, type, aniso);
-        visit_voxels(vol, [](auto* p) {
-            using T = std::remove_pointer_t<decltype(p)>;
-            for (int i = 0; i < 60; ++i) p[i] = T(i * 37 - (std::is_same_v<T, uint8_t> ? 0 : 900));
-            if constexpr (std::is_same_v<T, float>) {
-                p[0] = std::numeric_limits<float>::quiet_NaN();
-                p[1] = -0.0f;
-                p[2] = 1.0e-42f;  // denormal
-                p[3] = 0.1f;
-            }
-        });
-        vol.update_value_range();
+        const Volume vol = test::edge_value_volume(type, {5, 4, 3}, aniso);
         io::write_fld(vol, dir.file("v.fld"));
         const Volume back = io::read_fld(dir.file("v.fld"));
         expect_same_volume(vol, back);

@@ -7,8 +7,6 @@
 #include <algorithm>
 #include <cstring>
 #include <fstream>
-#include <functional>
-#include <iterator>
 
 #include "core/error.h"
 #include "core/io/formats.h"
@@ -19,59 +17,12 @@
 namespace vvis {
 namespace {
 
+using test::expect_input_error;
+using test::expect_same_volume;
+using test::pattern_volume;
 using test::TempDir;
 using test::write_binary;
 using test::write_text;
-
-std::vector<uint8_t> file_bytes(const std::string& path) {
-    std::ifstream f(path, std::ios::binary);
-    return std::vector<uint8_t>(std::istreambuf_iterator<char>(f), {});
-}
-
-Volume pattern_volume(VoxelType type, Dims dims = {5, 4, 3}, Spacing spacing = {0.5, 1.25, 3}) {
-    Volume v(dims, type, spacing);
-    const size_t n = size_t(v.voxel_count());
-    visit_voxels(v, [n](auto* p) {
-        using T = std::remove_pointer_t<decltype(p)>;
-        for (size_t i = 0; i < n; ++i) {
-            if constexpr (std::is_same_v<T, float>) {
-                p[i] = (float(i) - float(n) / 2) * 0.173f;
-            } else if constexpr (std::is_same_v<T, int16_t>) {
-                p[i] = int16_t(int(i) * 547 - 17000);
-            } else if constexpr (std::is_same_v<T, uint16_t>) {
-                p[i] = uint16_t((i * 1237 + 5) % 65536);
-            } else {
-                p[i] = uint8_t((i * 37 + 11) % 256);
-            }
-        }
-    });
-    v.update_value_range();
-    return v;
-}
-
-void expect_same_volume(const Volume& a, const Volume& b) {
-    EXPECT_EQ(a.dims(), b.dims());
-    EXPECT_EQ(a.type(), b.type());
-    EXPECT_EQ(a.spacing().x, b.spacing().x);
-    EXPECT_EQ(a.spacing().y, b.spacing().y);
-    EXPECT_EQ(a.spacing().z, b.spacing().z);
-    ASSERT_EQ(a.byte_count(), b.byte_count());
-    EXPECT_EQ(std::memcmp(a.bytes(), b.bytes(), a.byte_count()), 0);
-    EXPECT_EQ(a.value_min(), b.value_min());
-    EXPECT_EQ(a.value_max(), b.value_max());
-}
-
-void expect_input_error(const std::function<void()>& f, const std::string& file,
-                        const std::string& field) {
-    try {
-        f();
-        ADD_FAILURE() << "expected InputError naming " << file << " and " << field;
-    } catch (const InputError& e) {
-        const std::string msg = e.what();
-        EXPECT_NE(msg.find(io::basename(file)), std::string::npos) << msg;
-        EXPECT_NE(msg.find(field), std::string::npos) << msg;
-    }
-}
 
 std::string header(const std::string& fields, const std::string& data_file) {
     return "ObjectType = Image\nNDims = 3\n" + fields + "ElementDataFile = " + data_file + "\n";
@@ -85,7 +36,7 @@ TEST(MetaImageRead, SharedDipyAnisoBrain) {
     EXPECT_EQ(v.spacing(), (Spacing{4, 4, 5}));
     EXPECT_EQ(v.format, "metaimage");
     EXPECT_EQ(v.source, path);
-    const std::vector<uint8_t> raw = file_bytes(test::shared_data("dipy_aniso_brain.raw"));
+    const std::vector<uint8_t> raw = test::read_binary(test::shared_data("dipy_aniso_brain.raw"));
     ASSERT_EQ(raw.size(), v.byte_count());
     EXPECT_EQ(std::memcmp(raw.data(), v.bytes(), raw.size()), 0);  // little-endian host
     const uint16_t* p = v.voxels<uint16_t>();
@@ -97,8 +48,7 @@ TEST(MetaImageRead, SharedDipyAnisoBrain) {
 
 TEST(MetaImageWrite, RoundTripEveryTypeMhdAndMha) {
     TempDir dir;
-    for (VoxelType type :
-         {VoxelType::UInt8, VoxelType::UInt16, VoxelType::Int16, VoxelType::Float32}) {
+    for (VoxelType type : test::kAllVoxelTypes) {
         const Volume original = pattern_volume(type, {7, 5, 3}, {0.1, 1.0 / 3.0, 5});
         for (const char* ext : {".mhd", ".mha"}) {
             SCOPED_TRACE(std::string(voxel_type_name(type)) + ext);
@@ -114,17 +64,17 @@ TEST(MetaImageWrite, MhdWritesStemRawAndMhaIsOneFile) {
     TempDir dir;
     const Volume v = pattern_volume(VoxelType::Int16);
     io::write_metaimage(v, dir.file("brain.mhd"));
-    const std::vector<uint8_t> raw = file_bytes(dir.file("brain.raw"));
+    const std::vector<uint8_t> raw = test::read_binary(dir.file("brain.raw"));
     ASSERT_EQ(raw.size(), v.byte_count());
     EXPECT_EQ(std::memcmp(raw.data(), v.bytes(), raw.size()), 0);
-    const std::vector<uint8_t> h = file_bytes(dir.file("brain.mhd"));
+    const std::vector<uint8_t> h = test::read_binary(dir.file("brain.mhd"));
     const std::string text(h.begin(), h.end());
     EXPECT_NE(text.find("ElementDataFile = brain.raw\n"), std::string::npos);
     EXPECT_NE(text.find("ElementType = MET_SHORT\n"), std::string::npos);
     EXPECT_NE(text.find("BinaryDataByteOrderMSB = False\n"), std::string::npos);
 
     io::write_metaimage(v, dir.file("one.mha"));
-    const std::vector<uint8_t> mha = file_bytes(dir.file("one.mha"));
+    const std::vector<uint8_t> mha = test::read_binary(dir.file("one.mha"));
     const std::string local = "ElementDataFile = LOCAL\n";
     const std::string mtext(mha.begin(), mha.end());
     const size_t at = mtext.find(local);

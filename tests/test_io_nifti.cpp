@@ -6,9 +6,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <fstream>
-#include <functional>
-#include <iterator>
 
 #include "core/error.h"
 #include "core/io/formats.h"
@@ -19,55 +16,11 @@
 namespace vvis {
 namespace {
 
+using test::expect_input_error;
+using test::expect_same_voxels;
+using test::pattern_volume;
 using test::TempDir;
 using test::write_binary;
-
-std::vector<uint8_t> file_bytes(const std::string& path) {
-    std::ifstream f(path, std::ios::binary);
-    return std::vector<uint8_t>(std::istreambuf_iterator<char>(f), {});
-}
-
-Volume pattern_volume(VoxelType type, Dims dims = {5, 4, 3}, Spacing spacing = {0.5, 1.25, 3}) {
-    Volume v(dims, type, spacing);
-    const size_t n = size_t(v.voxel_count());
-    visit_voxels(v, [n](auto* p) {
-        using T = std::remove_pointer_t<decltype(p)>;
-        for (size_t i = 0; i < n; ++i) {
-            if constexpr (std::is_same_v<T, float>) {
-                p[i] = (float(i) - float(n) / 2) * 0.173f;
-            } else if constexpr (std::is_same_v<T, int16_t>) {
-                p[i] = int16_t(int(i) * 547 - 17000);
-            } else if constexpr (std::is_same_v<T, uint16_t>) {
-                p[i] = uint16_t((i * 1237 + 5) % 65536);
-            } else {
-                p[i] = uint8_t((i * 37 + 11) % 256);
-            }
-        }
-    });
-    v.update_value_range();
-    return v;
-}
-
-void expect_same_voxels(const Volume& a, const Volume& b) {
-    EXPECT_EQ(a.dims(), b.dims());
-    EXPECT_EQ(a.type(), b.type());
-    ASSERT_EQ(a.byte_count(), b.byte_count());
-    EXPECT_EQ(std::memcmp(a.bytes(), b.bytes(), a.byte_count()), 0);
-    EXPECT_EQ(a.value_min(), b.value_min());
-    EXPECT_EQ(a.value_max(), b.value_max());
-}
-
-void expect_input_error(const std::function<void()>& f, const std::string& file,
-                        const std::string& field) {
-    try {
-        f();
-        ADD_FAILURE() << "expected InputError naming " << file << " and " << field;
-    } catch (const InputError& e) {
-        const std::string msg = e.what();
-        EXPECT_NE(msg.find(io::basename(file)), std::string::npos) << msg;
-        EXPECT_NE(msg.find(field), std::string::npos) << msg;
-    }
-}
 
 // A hand-made NIfTI-1 header (352 bytes) in either byte order.
 struct HeaderSpec {
@@ -131,7 +84,7 @@ TEST(NiftiRead, SharedNibabelBigEndian) {
     EXPECT_EQ(v.type(), VoxelType::Int16);
     EXPECT_EQ(v.spacing(), (Spacing{2, 2, 2}));
     // Decode the big-endian shorts after vox_offset 352 independently.
-    const std::vector<uint8_t> bytes = file_bytes(path);
+    const std::vector<uint8_t> bytes = test::read_binary(path);
     ASSERT_EQ(bytes.size(), 352u + v.byte_count());
     int lo = 32767, hi = -32768;
     const int16_t* p = v.voxels<int16_t>();
@@ -148,15 +101,14 @@ TEST(NiftiRead, SharedNibabelBigEndian) {
 
 TEST(NiftiWrite, RoundTripEveryTypePlainAndGzip) {
     TempDir dir;
-    for (VoxelType type :
-         {VoxelType::UInt8, VoxelType::UInt16, VoxelType::Int16, VoxelType::Float32}) {
+    for (VoxelType type : test::kAllVoxelTypes) {
         // Spacing exactly representable in float32, which is what NIfTI stores.
         const Volume original = pattern_volume(type, {7, 5, 3}, {0.5, 1.25, 3});
         for (const char* name : {"v.nii", "v.nii.gz"}) {
             SCOPED_TRACE(std::string(voxel_type_name(type)) + " " + name);
             const std::string path = dir.file(std::string(voxel_type_name(type)) + name);
             io::write_nifti(original, path);
-            const std::vector<uint8_t> written = file_bytes(path);
+            const std::vector<uint8_t> written = test::read_binary(path);
             EXPECT_EQ(io::is_gzip(written.data(), written.size()), std::string(name) == "v.nii.gz");
             const Volume back = io::read_nifti(path);
             expect_same_voxels(original, back);
@@ -172,7 +124,7 @@ TEST(NiftiWrite, WritesLittleEndianSingleFileHeader) {
     const Volume v = pattern_volume(VoxelType::Float32);
     const std::string path = dir.file("h.nii");
     io::write_nifti(v, path);
-    const std::vector<uint8_t> b = file_bytes(path);
+    const std::vector<uint8_t> b = test::read_binary(path);
     ASSERT_EQ(b.size(), 352 + v.byte_count());
     int32_t sizeof_hdr;
     float vox_offset;
@@ -275,7 +227,7 @@ TEST(NiftiBadInput, TruncatedGzip) {
     TempDir dir;
     const std::string good = dir.file("good.nii.gz");
     io::write_nifti(pattern_volume(VoxelType::Float32, {16, 16, 16}), good);
-    std::vector<uint8_t> bytes = file_bytes(good);
+    std::vector<uint8_t> bytes = test::read_binary(good);
     bytes.resize(bytes.size() * 2 / 3);
     const std::string path = dir.file("cut.nii.gz");
     write_binary(path, bytes.data(), bytes.size());
@@ -286,7 +238,7 @@ TEST(NiftiBadInput, CorruptGzip) {
     TempDir dir;
     const std::string path = dir.file("bad.nii.gz");
     io::write_nifti(pattern_volume(VoxelType::UInt16, {32, 16, 8}), path);
-    std::vector<uint8_t> bytes = file_bytes(path);
+    std::vector<uint8_t> bytes = test::read_binary(path);
     for (size_t i = bytes.size() / 2; i < bytes.size() / 2 + 16; ++i) bytes[i] ^= 0x5a;
     write_binary(path, bytes.data(), bytes.size());
     expect_input_error([&] { io::read_nifti(path); }, path, "gzip");

@@ -6,9 +6,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <fstream>
-#include <functional>
-#include <iterator>
 
 #include "core/error.h"
 #include "core/io/formats.h"
@@ -19,65 +16,12 @@
 namespace vvis {
 namespace {
 
+using test::expect_input_error;
+using test::expect_same_volume;
+using test::pattern_volume;
 using test::TempDir;
 using test::write_binary;
 using test::write_text;
-
-std::vector<uint8_t> file_bytes(const std::string& path) {
-    std::ifstream f(path, std::ios::binary);
-    return std::vector<uint8_t>(std::istreambuf_iterator<char>(f), {});
-}
-
-// A volume whose voxels differ from each other, with negative values for signed types.
-Volume pattern_volume(VoxelType type, Dims dims = {5, 4, 3}, Spacing spacing = {0.5, 1.25, 3}) {
-    Volume v(dims, type, spacing);
-    const size_t n = size_t(v.voxel_count());
-    visit_voxels(v, [n](auto* p) {
-        using T = std::remove_pointer_t<decltype(p)>;
-        for (size_t i = 0; i < n; ++i) {
-            if constexpr (std::is_same_v<T, float>) {
-                p[i] = (float(i) - float(n) / 2) * 0.173f;
-            } else if constexpr (std::is_same_v<T, int16_t>) {
-                p[i] = int16_t(int(i) * 547 - 17000);
-            } else if constexpr (std::is_same_v<T, uint16_t>) {
-                p[i] = uint16_t((i * 1237 + 5) % 65536);
-            } else {
-                p[i] = uint8_t((i * 37 + 11) % 256);
-            }
-        }
-    });
-    v.update_value_range();
-    return v;
-}
-
-void expect_same_volume(const Volume& a, const Volume& b) {
-    EXPECT_EQ(a.dims(), b.dims());
-    EXPECT_EQ(a.type(), b.type());
-    EXPECT_EQ(a.spacing().x, b.spacing().x);
-    EXPECT_EQ(a.spacing().y, b.spacing().y);
-    EXPECT_EQ(a.spacing().z, b.spacing().z);
-    EXPECT_EQ(a.bits_stored(), b.bits_stored());
-    ASSERT_EQ(a.byte_count(), b.byte_count());
-    EXPECT_EQ(std::memcmp(a.bytes(), b.bytes(), a.byte_count()), 0);
-    EXPECT_EQ(a.value_min(), b.value_min());
-    EXPECT_EQ(a.value_max(), b.value_max());
-}
-
-// Runs f, which must throw InputError whose message names the file and the field.
-void expect_input_error(const std::function<void()>& f, const std::string& file,
-                        const std::string& field) {
-    try {
-        f();
-        ADD_FAILURE() << "expected InputError naming " << file << " and " << field;
-    } catch (const InputError& e) {
-        const std::string msg = e.what();
-        EXPECT_NE(msg.find(io::basename(file)), std::string::npos) << msg;
-        EXPECT_NE(msg.find(field), std::string::npos) << msg;
-    }
-}
-
-const VoxelType kAllTypes[] = {VoxelType::UInt8, VoxelType::UInt16, VoxelType::Int16,
-                               VoxelType::Float32};
 
 TEST(NrrdRead, SharedNutDetachedRaw) {
     const std::string path = test::shared_data("nut.nhdr");
@@ -88,7 +32,7 @@ TEST(NrrdRead, SharedNutDetachedRaw) {
     EXPECT_EQ(v.format, "nrrd");
     EXPECT_EQ(v.source, path);
     // The voxels are exactly the bytes of nut.raw.
-    const std::vector<uint8_t> raw = file_bytes(test::shared_data("nut.raw"));
+    const std::vector<uint8_t> raw = test::read_binary(test::shared_data("nut.raw"));
     ASSERT_EQ(raw.size(), v.byte_count());
     EXPECT_EQ(std::memcmp(raw.data(), v.bytes(), raw.size()), 0);
     const auto [lo, hi] = std::minmax_element(raw.begin(), raw.end());
@@ -117,7 +61,7 @@ TEST(NrrdRead, SharedH2OAttachedGzipFloat) {
 
 TEST(NrrdWrite, RoundTripEveryTypeAndVariant) {
     TempDir dir;
-    for (VoxelType type : kAllTypes) {
+    for (VoxelType type : test::kAllVoxelTypes) {
         const Volume original = pattern_volume(type, {7, 5, 3}, {0.5, 1.25, 3});
         for (const char* name : {"a.nrrd", "b.nhdr"}) {
             for (bool gz : {false, true}) {
@@ -138,16 +82,16 @@ TEST(NrrdWrite, DetachedWritesStemRawAndRelativeDataFile) {
     const Volume v = pattern_volume(VoxelType::Int16);
     io::write_nrrd(v, dir.file("vol.nhdr"), false);
     io::write_nrrd(v, dir.file("volz.nhdr"), true);
-    const std::vector<uint8_t> raw = file_bytes(dir.file("vol.raw"));
+    const std::vector<uint8_t> raw = test::read_binary(dir.file("vol.raw"));
     ASSERT_EQ(raw.size(), v.byte_count());
     EXPECT_EQ(std::memcmp(raw.data(), v.bytes(), raw.size()), 0);  // little-endian host
-    const std::vector<uint8_t> header = file_bytes(dir.file("vol.nhdr"));
+    const std::vector<uint8_t> header = test::read_binary(dir.file("vol.nhdr"));
     const std::string text(header.begin(), header.end());
     EXPECT_EQ(text.rfind("NRRD0004\n", 0), 0u);
     EXPECT_NE(text.find("data file: vol.raw\n"), std::string::npos);
     EXPECT_NE(text.find("endian: little\n"), std::string::npos);
     EXPECT_NE(text.find("spacings: 0.5 1.25 3\n"), std::string::npos);
-    const std::vector<uint8_t> gz = file_bytes(dir.file("volz.raw.gz"));
+    const std::vector<uint8_t> gz = test::read_binary(dir.file("volz.raw.gz"));
     EXPECT_TRUE(io::is_gzip(gz.data(), gz.size()));
 }
 
@@ -244,7 +188,7 @@ TEST(NrrdBadInput, TruncatedGzip) {
     const Volume v = pattern_volume(VoxelType::Float32, {16, 16, 16});
     const std::string good = dir.file("good.nrrd");
     io::write_nrrd(v, good, true);
-    std::vector<uint8_t> bytes = file_bytes(good);
+    std::vector<uint8_t> bytes = test::read_binary(good);
     bytes.resize(bytes.size() - 200);
     const std::string path = dir.file("cut.nrrd");
     write_binary(path, bytes.data(), bytes.size());
@@ -256,8 +200,8 @@ TEST(NrrdBadInput, CorruptGzip) {
     const Volume v = pattern_volume(VoxelType::UInt16, {32, 16, 8});
     const std::string path = dir.file("bad.nrrd");
     io::write_nrrd(v, path, true);
-    std::vector<uint8_t> bytes = file_bytes(path);
-    const std::vector<uint8_t> header = file_bytes(path);
+    std::vector<uint8_t> bytes = test::read_binary(path);
+    const std::vector<uint8_t> header = test::read_binary(path);
     const size_t data_start = std::string(header.begin(), header.end()).find("\n\n") + 2;
     const size_t middle = data_start + (bytes.size() - data_start) / 2;
     for (size_t i = middle; i < middle + 16; ++i) bytes[i] ^= 0x5a;

@@ -15,20 +15,8 @@
 namespace vvis {
 namespace {
 
+using test::expect_input_error;
 using test::TempDir;
-
-template <class F>
-void expect_input_error(F&& f, const std::string& file, const std::string& field) {
-    try {
-        f();
-        FAIL() << "expected InputError naming " << file << " and " << field;
-    } catch (const InputError& e) {
-        const std::string what = e.what();
-        EXPECT_NE(what.find(file), std::string::npos) << what;
-        EXPECT_NE(what.find(field), std::string::npos) << what;
-        EXPECT_EQ(e.field(), field) << what;
-    }
-}
 
 struct Image {
     uint32_t width = 0, height = 0;

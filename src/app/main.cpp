@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
     vvis::app::add_info_command(app);
     vvis::app::add_convert_command(app);
     vvis::app::add_histogram_command(app);
+    vvis::app::add_tf_command(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

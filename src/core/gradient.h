@@ -11,6 +11,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/memory.h"
+
 #include "core/volume.h"
 
 namespace vvis {
@@ -21,8 +23,8 @@ struct float3 {
 
 struct GradientField {
     Dims dims;
-    std::vector<float3> gradient;  // ∇density in 1/(world unit), voxel order as the Volume
-    std::vector<float> length;     // |∇density|
+    LargeVector<float3> gradient;  // ∇density in 1/(world unit), voxel order as the Volume
+    LargeVector<float> length;     // |∇density|
     float max_length = 0;          // largest |∇density| (0 for a constant volume)
 
     bool empty() const { return gradient.empty(); }

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "core/memory.h"
+
 namespace vvis {
 
 enum class VoxelType { UInt8, UInt16, Int16, Float32 };
@@ -109,7 +111,7 @@ private:
     Spacing spacing_;
     VoxelType type_ = VoxelType::UInt8;
     int bits_stored_ = 8;
-    std::vector<uint8_t> storage_;
+    LargeVector<uint8_t> storage_;  // huge pages for big volumes (core/memory.h)
     double value_min_ = 0, value_max_ = 0;
     int64_t nan_count_ = 0;
     double density_scale_ = 1.0 / 255.0, density_offset_ = 0;

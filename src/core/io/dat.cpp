@@ -86,13 +86,16 @@ struct FormatSpec {
     int bits_stored;
 };
 
+// SHORT and FLOAT are vvis extensions.
+constexpr TypeName kFormats[] = {{VoxelType::UInt8, "UCHAR"},
+                                 {VoxelType::UInt16, "USHORT"},
+                                 {VoxelType::Int16, "SHORT"},
+                                 {VoxelType::Float32, "FLOAT"}};
+
 FormatSpec parse_format(const std::string& value, const std::string& path) {
-    const std::string f = to_lower(value);
-    if (f == "uchar") return {VoxelType::UInt8, 8};
-    if (f == "ushort") return {VoxelType::UInt16, 16};
-    if (f == "ushort_12") return {VoxelType::UInt16, 12};
-    if (f == "short") return {VoxelType::Int16, 16};    // vvis extension
-    if (f == "float") return {VoxelType::Float32, 32};  // vvis extension
+    if (iequals(value, "USHORT_12")) return {VoxelType::UInt16, 12};
+    VoxelType type;
+    if (find_type_name(kFormats, value, &type)) return {type, int(8 * voxel_bytes(type))};
     throw InputError(path, "Format",
                      "expected UCHAR, USHORT, USHORT_12, SHORT or FLOAT, got '" + value + "'");
 }
@@ -110,12 +113,6 @@ std::string raw_path_for(const std::string& path) {
     const size_t dot = base.find_last_of('.');
     const std::string stem = dot == std::string::npos || dot == 0 ? base : base.substr(0, dot);
     return dirname(path) + stem + ".raw";
-}
-
-std::string format_number(double v) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.17g", v);
-    return buf;
 }
 
 }  // namespace
@@ -202,32 +199,10 @@ void write_dat(const Volume& vol, const std::string& path) {
                          "the header would overwrite its own raw file; "
                          "name the header <name>.dat");
 
-    const char* format = "UCHAR";
-    switch (vol.type()) {
-        case VoxelType::UInt8:
-            format = "UCHAR";
-            break;
-        case VoxelType::UInt16:
-            format = "USHORT";
-            break;
-        case VoxelType::Int16:
-            format = "SHORT";
-            break;
-        case VoxelType::Float32:
-            format = "FLOAT";
-            break;
-    }
-
     // Data first, then the header that points at it.
     write_file_atomic(raw, [&](std::FILE* f) {
-        const size_t width = voxel_bytes(vol.type());
-        if (host_endian() == Endian::Little || width == 1) {
-            write_bytes(f, vol.bytes(), vol.byte_count(), raw);
-        } else {
-            std::vector<uint8_t> copy(vol.bytes(), vol.bytes() + vol.byte_count());
-            swap_bytes(copy.data(), size_t(vol.voxel_count()), width);
-            write_bytes(f, copy.data(), copy.size(), raw);
-        }
+        std::vector<uint8_t> scratch;
+        write_bytes(f, little_endian_voxels(vol, scratch), vol.byte_count(), raw);
     });
 
     const Spacing& s = vol.spacing();
@@ -236,9 +211,9 @@ void write_dat(const Volume& vol, const std::string& path) {
     text += "TaggedFileName: ---\n";
     text += "Resolution: " + std::to_string(vol.dims().x) + " " + std::to_string(vol.dims().y) +
             " " + std::to_string(vol.dims().z) + "\n";
-    text += "SliceThickness: " + format_number(s.x) + " " + format_number(s.y) + " " +
-            format_number(s.z) + "\n";
-    text += std::string("Format: ") + format + "\n";
+    text += "SliceThickness: " + format_exact(s.x) + " " + format_exact(s.y) + " " +
+            format_exact(s.z) + "\n";
+    text += std::string("Format: ") + type_name(kFormats, vol.type()) + "\n";
     if (vol.type() == VoxelType::UInt16 && vol.bits_stored() < 16)
         text += "BitsStored: " + std::to_string(vol.bits_stored()) + "\n";
     if (vol.type() != VoxelType::UInt8) text += "ByteOrder: little\n";

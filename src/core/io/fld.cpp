@@ -117,11 +117,11 @@ DataSpec parse_data(const std::string& value, const std::string& path) {
                      "expected byte, short, float, xdr_short or xdr_float, got '" + value + "'");
 }
 
-std::string format_number(double v) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.17g", v);
-    return buf;
-}
+// The data= names written (little-endian); uint16 is written as short where it fits.
+constexpr TypeName kWrittenTypes[] = {{VoxelType::UInt8, "byte"},
+                                      {VoxelType::UInt16, "short"},
+                                      {VoxelType::Int16, "short"},
+                                      {VoxelType::Float32, "float"}};
 
 // An extent e with e / (n - 1) == spacing where one exists (not for every spacing and n),
 // else the nearest: other readers compute the spacing from min_ext = 0 and max_ext = e.
@@ -211,29 +211,15 @@ Volume read_fld(const std::string& path) {
 
 void write_fld(const Volume& vol, const std::string& path) {
     VVIS_CHECK(!vol.empty());
-    const char* data = "byte";
-    switch (vol.type()) {
-        case VoxelType::UInt8:
-            data = "byte";
-            break;
-        case VoxelType::Int16:
-            data = "short";
-            break;
-        case VoxelType::Float32:
-            data = "float";
-            break;
-        case VoxelType::UInt16: {
-            // AVS has no unsigned 16-bit type; uint16 data is written as short when it fits.
-            const uint16_t* p = vol.voxels<uint16_t>();
-            for (size_t i = 0, n = size_t(vol.voxel_count()); i < n; ++i) {
-                if (p[i] > 32767)
-                    throw InputError(path, "data",
-                                     "AVS fields have no unsigned 16-bit type and voxel " +
-                                         std::to_string(i) + " = " + std::to_string(p[i]) +
-                                         " does not fit in short (max 32767)");
-            }
-            data = "short";
-            break;
+    if (vol.type() == VoxelType::UInt16) {
+        // AVS has no unsigned 16-bit type; uint16 data is written as short when it fits.
+        const uint16_t* p = vol.voxels<uint16_t>();
+        for (size_t i = 0, n = size_t(vol.voxel_count()); i < n; ++i) {
+            if (p[i] > 32767)
+                throw InputError(path, "data",
+                                 "AVS fields have no unsigned 16-bit type and voxel " +
+                                     std::to_string(i) + " = " + std::to_string(p[i]) +
+                                     " does not fit in short (max 32767)");
         }
     }
 
@@ -246,26 +232,20 @@ void write_fld(const Volume& vol, const std::string& path) {
     text += "dim3=" + std::to_string(d.z) + "\n";
     text += "nspace=3\n";
     text += "veclen=1\n";
-    text += std::string("data=") + data + "\n";
+    text += std::string("data=") + type_name(kWrittenTypes, vol.type()) + "\n";
     text += "field=uniform\n";
     text += "min_ext=0 0 0\n";
-    text += "max_ext=" + format_number(exact_extent(s.x, d.x)) + " " +
-            format_number(exact_extent(s.y, d.y)) + " " + format_number(exact_extent(s.z, d.z)) +
+    text += "max_ext=" + format_exact(exact_extent(s.x, d.x)) + " " +
+            format_exact(exact_extent(s.y, d.y)) + " " + format_exact(exact_extent(s.z, d.z)) +
             "\n";
-    text += "# " + kSpacingComment + " " + format_number(s.x) + " " + format_number(s.y) + " " +
-            format_number(s.z) + "\n";
+    text += "# " + kSpacingComment + " " + format_exact(s.x) + " " + format_exact(s.y) + " " +
+            format_exact(s.z) + "\n";
     text += "\f\f";
 
     write_file_atomic(path, [&](std::FILE* f) {
         write_bytes(f, text.data(), text.size(), path);
-        const size_t width = voxel_bytes(vol.type());
-        if (host_endian() == Endian::Little || width == 1) {
-            write_bytes(f, vol.bytes(), vol.byte_count(), path);
-        } else {
-            std::vector<uint8_t> copy(vol.bytes(), vol.bytes() + vol.byte_count());
-            swap_bytes(copy.data(), size_t(vol.voxel_count()), width);
-            write_bytes(f, copy.data(), copy.size(), path);
-        }
+        std::vector<uint8_t> scratch;
+        write_bytes(f, little_endian_voxels(vol, scratch), vol.byte_count(), path);
     });
 }
 

@@ -5,9 +5,10 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
-#include <cctype>
+#include <cstdlib>
 #include <cstring>
 #include <memory>
 #include <random>
@@ -21,6 +22,17 @@ Endian host_endian() {
     uint8_t first;
     std::memcpy(&first, &probe, 1);
     return first ? Endian::Little : Endian::Big;
+}
+
+bool parse_endian(const std::string& lower, Endian* out) {
+    if (lower == "little") {
+        *out = Endian::Little;
+    } else if (lower == "big") {
+        *out = Endian::Big;
+    } else {
+        return false;
+    }
+    return true;
 }
 
 uint64_t file_size(const std::string& path) {
@@ -78,6 +90,18 @@ void swap_bytes(uint8_t* data, size_t count, size_t width) {
     }
 }
 
+const uint8_t* little_endian_voxels(const Volume& vol, std::vector<uint8_t>& scratch) {
+    if (host_endian() == Endian::Little || voxel_bytes(vol.type()) == 1) return vol.bytes();
+    scratch.assign(vol.bytes(), vol.bytes() + vol.byte_count());
+    swap_bytes(scratch.data(), size_t(vol.voxel_count()), voxel_bytes(vol.type()));
+    return scratch.data();
+}
+
+std::string dims_text(const Dims& d, VoxelType type) {
+    return std::to_string(d.x) + " x " + std::to_string(d.y) + " x " + std::to_string(d.z) + " " +
+           voxel_type_name(type);
+}
+
 static void to_host_order(Endian endian, Volume& vol) {
     const size_t width = voxel_bytes(vol.type());
     if (width > 1 && endian != host_endian())
@@ -91,8 +115,8 @@ void read_voxels(const std::string& path, uint64_t offset, Endian endian, Volume
     if (offset > size || size - offset < need)
         throw InputError(path, field,
                          "needs " + std::to_string(need) + " bytes of voxels after offset " +
-                             std::to_string(offset) + ", but the file has " +
-                             std::to_string(size) + " bytes");
+                             std::to_string(offset) + ", but the file has " + std::to_string(size) +
+                             " bytes");
     FilePtr f = open_for_reading(path);
     if (std::fseek(f.get(), long(offset), SEEK_SET) != 0 ||
         std::fread(vol.bytes(), 1, need, f.get()) != need)
@@ -104,8 +128,8 @@ void fill_voxels(const uint8_t* data, size_t size, Endian endian, Volume& vol,
                  const std::string& file, const std::string& field) {
     if (size != vol.byte_count())
         throw InputError(file, field,
-                         "expected " + std::to_string(vol.byte_count()) +
-                             " bytes of voxels, got " + std::to_string(size));
+                         "expected " + std::to_string(vol.byte_count()) + " bytes of voxels, got " +
+                             std::to_string(size));
     std::memcpy(vol.bytes(), data, size);
     to_host_order(endian, vol);
 }
@@ -141,8 +165,8 @@ static std::vector<uint8_t> inflate_stream(const uint8_t* data, size_t size, siz
         if (!have_room && made > 0) {
             inflateEnd(&zs);
             throw InputError(file, field,
-                             "gzip data decompresses to more than the " +
-                                 std::to_string(limit) + " bytes expected");
+                             "gzip data decompresses to more than the " + std::to_string(limit) +
+                                 " bytes expected");
         }
         produced += made;
         if (ret == Z_STREAM_END) {
@@ -161,8 +185,8 @@ static std::vector<uint8_t> inflate_stream(const uint8_t* data, size_t size, siz
         if (ret == Z_BUF_ERROR && zs.avail_in == 0 && consumed_total >= size) {
             inflateEnd(&zs);
             throw InputError(file, field,
-                             "gzip data ends early after " + std::to_string(produced) +
-                                 " bytes" + (exact ? " of " + std::to_string(limit) : ""));
+                             "gzip data ends early after " + std::to_string(produced) + " bytes" +
+                                 (exact ? " of " + std::to_string(limit) : ""));
         }
         if (have_room && produced == out.size() && !exact && out.size() < limit)
             out.resize(std::min<size_t>(limit, out.size() * 2));
@@ -235,11 +259,16 @@ std::vector<std::string> split_ws(const std::string& s) {
 }
 
 bool ends_with(const std::string& s, const std::string& suffix) {
-    return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+    return s.size() >= suffix.size() &&
+           s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
 bool iends_with(const std::string& s, const std::string& suffix) {
     return ends_with(to_lower(s), to_lower(suffix));
+}
+
+bool iequals(const std::string& a, const std::string& b) {
+    return to_lower(a) == to_lower(b);
 }
 
 std::string dirname(const std::string& path) {
@@ -277,6 +306,15 @@ bool parse_double(const std::string& s, double* out) {
     return true;
 }
 
+std::string format_exact(double v) {
+    char buf[40];
+    for (int precision = 6; precision <= 17; ++precision) {
+        std::snprintf(buf, sizeof buf, "%.*g", precision, v);
+        if (std::strtod(buf, nullptr) == v) break;
+    }
+    return buf;
+}
+
 std::vector<int64_t> parse_ints(const std::string& text, size_t n, const std::string& file,
                                 const std::string& field) {
     const std::vector<std::string> tokens = split_ws(text);
@@ -296,10 +334,49 @@ std::vector<double> parse_doubles(const std::string& text, size_t n, const std::
     bool ok = tokens.size() == n;
     for (size_t i = 0; ok && i < tokens.size(); ++i) ok = parse_double(tokens[i], &out[i]);
     if (!ok)
-        throw InputError(file, field,
-                         "needs " + std::to_string(n) + " finite numbers, got '" + trim(text) +
-                             "'");
+        throw InputError(
+            file, field,
+            "needs " + std::to_string(n) + " finite numbers, got '" + trim(text) + "'");
     return out;
+}
+
+HeaderScan scan_header_lines(const std::string& path, uint64_t max_bytes,
+                             const std::function<void()>& restart,
+                             const std::function<bool(const std::string&, uint64_t)>& on_line) {
+    const uint64_t size = file_size(path);
+    uint64_t want = 1 << 16;
+    while (true) {
+        const std::vector<uint8_t> buf = read_file_prefix(path, std::min(want, size));
+        const bool at_eof = buf.size() == size;
+        const std::string text(buf.begin(), buf.end());
+        restart();
+        size_t pos = 0;
+        while (pos < text.size()) {
+            size_t end = text.find('\n', pos);
+            if (end == std::string::npos) {
+                if (!at_eof) break;  // partial line: read more
+                end = text.size();
+            }
+            const std::string line = text.substr(pos, end - pos);
+            pos = end + 1;
+            if (on_line(line, std::min<uint64_t>(pos, size))) return HeaderScan::Ended;
+        }
+        if (at_eof) return HeaderScan::EndOfFile;
+        if (want >= max_bytes) return HeaderScan::TooLong;
+        want *= 4;
+    }
+}
+
+std::string resolve_data_file(const std::string& header_path, const std::string& name,
+                              const std::string& field) {
+    const std::string data_path = join_path(dirname(header_path), name);
+    try {
+        (void)file_size(data_path);
+    } catch (const InputError& e) {
+        throw InputError(header_path, field,
+                         "cannot read data file '" + data_path + "' (" + e.what() + ")");
+    }
+    return data_path;
 }
 
 void write_bytes(std::FILE* f, const void* data, size_t size, const std::string& path) {
@@ -309,11 +386,10 @@ void write_bytes(std::FILE* f, const void* data, size_t size, const std::string&
 
 void write_file_atomic(const std::string& path, const std::function<void(std::FILE*)>& write) {
     std::random_device rd;
-    const std::string tmp = path + ".tmp-" + std::to_string(::getpid()) + "-" +
-                            std::to_string(rd() & 0xffffff);
+    const std::string tmp =
+        path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(rd() & 0xffffff);
     std::FILE* f = std::fopen(tmp.c_str(), "wb");
-    if (!f)
-        throw InputError(path, "output", std::string("cannot create: ") + std::strerror(errno));
+    if (!f) throw InputError(path, "output", std::string("cannot create: ") + std::strerror(errno));
     try {
         write(f);
         if (std::fflush(f) != 0 || ::fsync(::fileno(f)) != 0)
@@ -330,8 +406,8 @@ void write_file_atomic(const std::string& path, const std::function<void(std::FI
     if (std::rename(tmp.c_str(), path.c_str()) != 0) {
         const int err = errno;
         std::remove(tmp.c_str());
-        throw InputError(path, "output", std::string("cannot rename into place: ") +
-                                             std::strerror(err));
+        throw InputError(path, "output",
+                         std::string("cannot rename into place: ") + std::strerror(err));
     }
 }
 

@@ -14,6 +14,8 @@ namespace vvis::io {
 
 enum class Endian { Little, Big };
 Endian host_endian();
+// Reads "little" or "big" (already lower case); false for anything else.
+bool parse_endian(const std::string& lower, Endian* out);
 
 // Size of a regular file; throws InputError (field "path") when it does not exist, is a
 // directory or cannot be opened.
@@ -35,6 +37,13 @@ void fill_voxels(const uint8_t* data, size_t size, Endian endian, Volume& vol,
 // Swaps each element of `count` elements of `width` bytes in place.
 void swap_bytes(uint8_t* data, size_t count, size_t width);
 
+// vol's voxels in little-endian order, as the writers store them: vol's own bytes on a
+// little-endian host or for 1-byte voxels, else a byte-swapped copy kept in scratch.
+const uint8_t* little_endian_voxels(const Volume& vol, std::vector<uint8_t>& scratch);
+
+// "W x H x D type", a volume's size in error messages.
+std::string dims_text(const Dims& dims, VoxelType type);
+
 // Decompresses a gzip (or zlib) stream. expected is the exact decompressed size the header
 // promises; more or less data, or a corrupt stream, is an InputError naming file and field.
 // Decompression stops as soon as expected bytes are exceeded, so a lying stream cannot
@@ -45,6 +54,13 @@ std::vector<uint8_t> gunzip(const uint8_t* data, size_t size, size_t expected,
 std::vector<uint8_t> gunzip_unbounded(const uint8_t* data, size_t size, size_t max_bytes,
                                       const std::string& file);
 bool is_gzip(const uint8_t* data, size_t size);
+// Deflate never compresses better than about 1032:1, so `compressed` bytes of gzip or zlib
+// data cannot hold more than about 1032 times as much; a header promising `expected` bytes
+// beyond that is refused before anything is allocated.
+constexpr uint64_t kMaxDeflateRatio = 1032;
+inline bool can_inflate_to(uint64_t compressed, uint64_t expected) {
+    return expected / kMaxDeflateRatio <= compressed + 64;
+}
 std::vector<uint8_t> gzip(const uint8_t* data, size_t size, int level = 6);
 
 // Text helpers for header parsing.
@@ -53,12 +69,17 @@ std::string to_lower(std::string s);
 std::vector<std::string> split_ws(const std::string& s);
 bool ends_with(const std::string& s, const std::string& suffix);
 bool iends_with(const std::string& s, const std::string& suffix);  // case-insensitive
-std::string dirname(const std::string& path);    // "" for a bare file name
+bool iequals(const std::string& a, const std::string& b);          // case-insensitive
+std::string dirname(const std::string& path);                      // "" for a bare file name
 std::string basename(const std::string& path);
 std::string join_path(const std::string& dir, const std::string& file);  // file if absolute
 // Strict number parsing of a whole token; false on trailing junk, NaN or overflow.
 bool parse_int64(const std::string& s, int64_t* out);
 bool parse_double(const std::string& s, double* out);  // finite values only
+
+// The shortest decimal text ("%.*g" with 6 to 17 digits) that reads back as exactly v, for
+// header numbers (spacings, extents) that must survive a write and a read bit for bit.
+std::string format_exact(double v);
 
 // Parses exactly n numbers from text into out; throws InputError with the field name and
 // the offending text otherwise.
@@ -66,6 +87,46 @@ std::vector<int64_t> parse_ints(const std::string& text, size_t n, const std::st
                                 const std::string& field);
 std::vector<double> parse_doubles(const std::string& text, size_t n, const std::string& file,
                                   const std::string& field);
+
+// A voxel type's name in one format's header; each format keeps a table of these.
+struct TypeName {
+    VoxelType type;
+    const char* name;
+};
+// The name of type in table; the tables list every VoxelType.
+template <size_t N>
+const char* type_name(const TypeName (&table)[N], VoxelType type) {
+    for (const TypeName& t : table)
+        if (t.type == type) return t.name;
+    return table[N - 1].name;
+}
+// The type whose name in table equals name, ignoring case; false when none does.
+template <size_t N>
+bool find_type_name(const TypeName (&table)[N], const std::string& name, VoxelType* type) {
+    for (const TypeName& t : table) {
+        if (iequals(name, t.name)) {
+            *type = t.type;
+            return true;
+        }
+    }
+    return false;
+}
+
+// Reads a text header line by line from the start of path, for formats whose data may
+// follow the header in the same file. on_line gets each line (without its '\n') and the
+// offset of the byte after it, and returns true where the header ends. So that a large data
+// part is not read for its header, the prefix read grows (64 KiB, then four times more up to
+// max_bytes); each time, restart() is called and the lines are given again from the first.
+// A last line without '\n' is given only at the end of the file.
+enum class HeaderScan { Ended, EndOfFile, TooLong };
+HeaderScan scan_header_lines(
+    const std::string& path, uint64_t max_bytes, const std::function<void()>& restart,
+    const std::function<bool(const std::string& line, uint64_t next)>& on_line);
+
+// The data file `name` that a header at header_path names in `field`, relative to the
+// header's folder; an InputError naming the header and the field when it cannot be read.
+std::string resolve_data_file(const std::string& header_path, const std::string& name,
+                              const std::string& field);
 
 // Writes a file atomically: `write` gets a FILE* to a temporary file in the same folder;
 // on success it is flushed, synced and renamed onto path, on any failure removed. A crash

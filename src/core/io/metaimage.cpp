@@ -9,7 +9,6 @@
 // types, several channels, ASCII data, LIST and file-pattern data files.
 #include <algorithm>
 #include <cstdio>
-#include <cstdlib>
 #include <map>
 
 #include "core/error.h"
@@ -21,7 +20,6 @@ namespace vvis::io {
 namespace {
 
 constexpr uint64_t kMaxHeaderBytes = uint64_t(16) << 20;
-constexpr uint64_t kMaxDeflateRatio = 1032;  // deflate never compresses better than ~1032:1
 
 struct Entry {
     std::string key;  // as written
@@ -35,23 +33,12 @@ struct MetaHeader {
 
 // Reads "Key = Value" lines up to and including ElementDataFile.
 MetaHeader read_header(const std::string& path) {
-    const uint64_t size = file_size(path);
-    uint64_t want = 1 << 16;
-    while (true) {
-        const std::vector<uint8_t> buf = read_file_prefix(path, std::min(want, size));
-        const bool at_eof = buf.size() == size;
-        const std::string text(buf.begin(), buf.end());
-        MetaHeader h;
-        size_t pos = 0;
-        while (pos < text.size()) {
-            size_t end = text.find('\n', pos);
-            if (end == std::string::npos) {
-                if (!at_eof) break;
-                end = text.size();
-            }
-            const std::string line = trim(text.substr(pos, end - pos));
-            pos = end + 1;
-            if (line.empty()) continue;
+    MetaHeader h;
+    const HeaderScan scan = scan_header_lines(
+        path, kMaxHeaderBytes, [&] { h = MetaHeader(); },
+        [&](const std::string& text, uint64_t next) {
+            const std::string line = trim(text);
+            if (line.empty()) return false;
             const size_t eq = line.find('=');
             if (eq == std::string::npos)
                 throw InputError(path, "header",
@@ -61,20 +48,18 @@ MetaHeader read_header(const std::string& path) {
             if (h.entries.count(lower))
                 throw InputError(path, key, "the field appears more than once");
             h.entries[lower] = Entry{key, trim(line.substr(eq + 1))};
-            if (lower == "elementdatafile") {
-                h.data_offset = std::min<uint64_t>(pos, size);
-                return h;
-            }
-        }
-        if (at_eof)
-            throw InputError(path, "ElementDataFile",
-                             "required field is missing (it must end the header)");
-        if (want >= kMaxHeaderBytes)
-            throw InputError(path, "ElementDataFile",
-                             "not found within the first " + std::to_string(kMaxHeaderBytes) +
-                                 " bytes of the header");
-        want *= 4;
-    }
+            if (lower != "elementdatafile") return false;
+            h.data_offset = next;
+            return true;
+        });
+    if (scan == HeaderScan::EndOfFile)
+        throw InputError(path, "ElementDataFile",
+                         "required field is missing (it must end the header)");
+    if (scan == HeaderScan::TooLong)
+        throw InputError(path, "ElementDataFile",
+                         "not found within the first " + std::to_string(kMaxHeaderBytes) +
+                             " bytes of the header");
+    return h;
 }
 
 const Entry* find_entry(const MetaHeader& h, const std::string& key) {
@@ -95,34 +80,10 @@ bool parse_bool(const std::string& path, const Entry& e) {
     throw InputError(path, e.key, "needs True or False, got '" + e.value + "'");
 }
 
-struct ElementTypeName {
-    VoxelType type;
-    const char* name;
-};
-constexpr ElementTypeName kElementTypes[] = {{VoxelType::UInt8, "MET_UCHAR"},
-                                             {VoxelType::UInt16, "MET_USHORT"},
-                                             {VoxelType::Int16, "MET_SHORT"},
-                                             {VoxelType::Float32, "MET_FLOAT"}};
-
-const char* element_type_name(VoxelType type) {
-    for (const ElementTypeName& e : kElementTypes)
-        if (e.type == type) return e.name;
-    return "MET_FLOAT";
-}
-
-std::string shortest_number(double v) {
-    char buf[40];
-    for (int precision = 6; precision <= 17; ++precision) {
-        std::snprintf(buf, sizeof buf, "%.*g", precision, v);
-        if (std::strtod(buf, nullptr) == v) break;
-    }
-    return buf;
-}
-
-std::string dims_text(const Dims& d, VoxelType type) {
-    return std::to_string(d.x) + " x " + std::to_string(d.y) + " x " + std::to_string(d.z) + " " +
-           voxel_type_name(type);
-}
+constexpr TypeName kElementTypes[] = {{VoxelType::UInt8, "MET_UCHAR"},
+                                      {VoxelType::UInt16, "MET_USHORT"},
+                                      {VoxelType::Int16, "MET_SHORT"},
+                                      {VoxelType::Float32, "MET_FLOAT"}};
 
 }  // namespace
 
@@ -140,14 +101,7 @@ Volume read_metaimage(const std::string& path) {
 
     const Entry& element_type = require_entry(h, path, "ElementType");
     VoxelType type = VoxelType::UInt8;
-    bool known_type = false;
-    for (const ElementTypeName& e : kElementTypes) {
-        if (to_lower(element_type.value) == to_lower(e.name)) {
-            type = e.type;
-            known_type = true;
-        }
-    }
-    if (!known_type)
+    if (!find_type_name(kElementTypes, element_type.value, &type))
         throw InputError(path, element_type.key,
                          "unsupported type '" + element_type.value +
                              "'; supported: MET_UCHAR, MET_USHORT, MET_SHORT, MET_FLOAT");
@@ -208,13 +162,7 @@ Volume read_metaimage(const std::string& path) {
         if (data_file.value.find('%') != std::string::npos)
             throw InputError(path, data_file.key,
                              "file patterns ('" + data_file.value + "') are not supported");
-        data_path = join_path(dirname(path), data_file.value);
-        try {
-            (void)file_size(data_path);
-        } catch (const InputError& e) {
-            throw InputError(path, data_file.key,
-                             "cannot read data file '" + data_path + "' (" + e.what() + ")");
-        }
+        data_path = resolve_data_file(path, data_file.value, data_file.key);
     }
     const uint64_t data_size = file_size(data_path);
     const std::string data_name = basename(data_path);
@@ -248,7 +196,7 @@ Volume read_metaimage(const std::string& path) {
                                      " after offset " + std::to_string(offset));
             compressed_size = uint64_t(v);
         }
-        if (bytes / kMaxDeflateRatio > compressed_size + 64)
+        if (!can_inflate_to(compressed_size, bytes))
             throw InputError(path, dim_size.key,
                              dims_text(dims, type) + " needs " + std::to_string(bytes) +
                                  " bytes, more than " + std::to_string(compressed_size) +
@@ -276,11 +224,11 @@ void write_metaimage(const Volume& vol, const std::string& path) {
         "ObjectType = Image\nNDims = 3\nBinaryData = True\n"
         "BinaryDataByteOrderMSB = False\nCompressedData = False\n"
         "TransformMatrix = 1 0 0 0 1 0 0 0 1\nOffset = 0 0 0\n";
-    header += "ElementSpacing = " + shortest_number(s.x) + " " + shortest_number(s.y) + " " +
-              shortest_number(s.z) + "\n";
+    header += "ElementSpacing = " + format_exact(s.x) + " " + format_exact(s.y) + " " +
+              format_exact(s.z) + "\n";
     header += "DimSize = " + std::to_string(d.x) + " " + std::to_string(d.y) + " " +
               std::to_string(d.z) + "\n";
-    header += std::string("ElementType = ") + element_type_name(vol.type()) + "\n";
+    header += std::string("ElementType = ") + type_name(kElementTypes, vol.type()) + "\n";
     if (local) {
         header += "ElementDataFile = LOCAL\n";
     } else {
@@ -294,13 +242,8 @@ void write_metaimage(const Volume& vol, const std::string& path) {
         header += "ElementDataFile = " + basename(data_path) + "\n";
     }
 
-    std::vector<uint8_t> swapped;
-    const uint8_t* data = vol.bytes();
-    if (host_endian() == Endian::Big && voxel_bytes(vol.type()) > 1) {
-        swapped.assign(vol.bytes(), vol.bytes() + vol.byte_count());
-        swap_bytes(swapped.data(), size_t(vol.voxel_count()), voxel_bytes(vol.type()));
-        data = swapped.data();
-    }
+    std::vector<uint8_t> scratch;
+    const uint8_t* data = little_endian_voxels(vol, scratch);
     if (local) {
         write_file_atomic(path, [&](std::FILE* f) {
             write_bytes(f, header.data(), header.size(), path);

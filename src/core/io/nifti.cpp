@@ -22,8 +22,7 @@ namespace vvis::io {
 namespace {
 
 constexpr size_t kHeaderBytes = 348;
-constexpr size_t kWrittenVoxOffset = 352;    // header + 4 bytes of (empty) extension flags
-constexpr uint64_t kMaxDeflateRatio = 1032;  // deflate never compresses better than ~1032:1
+constexpr size_t kWrittenVoxOffset = 352;  // header + 4 bytes of (empty) extension flags
 
 constexpr int16_t kDtUInt8 = 2, kDtInt16 = 4, kDtFloat32 = 16, kDtUInt16 = 512;
 
@@ -104,11 +103,6 @@ int16_t datatype_code(VoxelType type) {
             break;
     }
     return kDtFloat32;
-}
-
-std::string dims_text(const Dims& d, VoxelType type) {
-    return std::to_string(d.x) + " x " + std::to_string(d.y) + " x " + std::to_string(d.z) + " " +
-           voxel_type_name(type);
 }
 
 template <class T>
@@ -206,7 +200,7 @@ Volume read_nifti(const std::string& path) {
         read_voxels(path, vox_offset, endian, vol, "dim");
     } else {
         const uint64_t expected = vox_offset + bytes;
-        if (expected / kMaxDeflateRatio > file.size() + 64)
+        if (!can_inflate_to(file.size(), expected))
             throw InputError(path, "dim",
                              dims_text(dims, type) + " needs " + std::to_string(bytes) +
                                  " bytes, more than " + std::to_string(file.size()) +
@@ -259,13 +253,8 @@ void write_nifti(const Volume& vol, const std::string& path) {
     put<int16_t>(header, 254, 0);
     std::memcpy(header.data() + 344, "n+1\0", 4);
 
-    std::vector<uint8_t> voxels;
-    const uint8_t* data = vol.bytes();
-    if (host_endian() == Endian::Big && voxel_bytes(vol.type()) > 1) {
-        voxels.assign(vol.bytes(), vol.bytes() + vol.byte_count());
-        swap_bytes(voxels.data(), size_t(vol.voxel_count()), voxel_bytes(vol.type()));
-        data = voxels.data();
-    }
+    std::vector<uint8_t> scratch;
+    const uint8_t* data = little_endian_voxels(vol, scratch);
     if (iends_with(path, ".gz")) {
         std::vector<uint8_t> whole(header);
         whole.insert(whole.end(), data, data + vol.byte_count());

@@ -14,7 +14,6 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -28,9 +27,6 @@ namespace vvis::io {
 namespace {
 
 constexpr uint64_t kMaxHeaderBytes = uint64_t(16) << 20;
-// Deflate never compresses better than about 1032:1; a header promising more data than
-// that from the compressed bytes at hand is refused before anything is allocated.
-constexpr uint64_t kMaxDeflateRatio = 1032;
 const char* const kBitsStoredKey = "vvis_bits_stored";
 
 struct Field {
@@ -50,15 +46,6 @@ std::string canonical_field(const std::string& name) {
     for (char c : to_lower(name))
         if (c != ' ') out += c;
     return out;
-}
-
-std::string shortest_number(double v) {
-    char buf[40];
-    for (int precision = 6; precision <= 17; ++precision) {
-        std::snprintf(buf, sizeof buf, "%.*g", precision, v);
-        if (std::strtod(buf, nullptr) == v) break;
-    }
-    return buf;
 }
 
 const Field* find_field(const NrrdHeader& h, const std::string& canon) {
@@ -85,29 +72,21 @@ void parse_header_line(const std::string& path, const std::string& line, NrrdHea
 }
 
 // Reads the header lines (after the magic) up to the first blank line or the end of the
-// file, growing the prefix that is read so that a large data part is not read for it.
+// file.
 NrrdHeader read_header(const std::string& path) {
-    const uint64_t size = file_size(path);
-    uint64_t want = 1 << 16;
-    while (true) {
-        const std::vector<uint8_t> buf = read_file_prefix(path, std::min(want, size));
-        const bool at_eof = buf.size() == size;
-        const std::string text(buf.begin(), buf.end());
-        if (text.size() < 4 || text.compare(0, 4, "NRRD") != 0)
-            throw InputError(path, "magic", "expected a file starting with 'NRRD000X'");
-        NrrdHeader h;
-        size_t pos = 0;
-        bool complete = false;
-        bool first = true;
-        while (pos < text.size()) {
-            size_t end = text.find('\n', pos);
-            if (end == std::string::npos) {
-                if (!at_eof) break;  // partial line: read more
-                end = text.size();
-            }
-            std::string line = text.substr(pos, end - pos);
+    const std::vector<uint8_t> start = read_file_prefix(path, 4);
+    if (start.size() < 4 || std::memcmp(start.data(), "NRRD", 4) != 0)
+        throw InputError(path, "magic", "expected a file starting with 'NRRD000X'");
+    NrrdHeader h;
+    bool first = true;
+    const HeaderScan scan = scan_header_lines(
+        path, kMaxHeaderBytes,
+        [&] {
+            h = NrrdHeader();
+            first = true;
+        },
+        [&](std::string line, uint64_t next) {
             if (!line.empty() && line.back() == '\r') line.pop_back();
-            pos = end + 1;
             if (first) {
                 first = false;
                 const std::string magic = trim(line);
@@ -115,27 +94,23 @@ NrrdHeader read_header(const std::string& path) {
                     magic[7] > '5')
                     throw InputError(path, "magic",
                                      "expected NRRD0001 .. NRRD0005, got '" + magic + "'");
-                continue;
+                return false;
             }
             if (line.empty()) {
                 h.blank_line_found = true;
-                h.data_offset = std::min<uint64_t>(pos, size);
-                complete = true;
-                break;
+                h.data_offset = next;
+                return true;
             }
             parse_header_line(path, line, h);
             // After "data file: LIST" the remaining lines name data files (refused later).
             const Field* data_file = find_field(h, "datafile");
-            if (data_file && split_ws(data_file->value) == std::vector<std::string>{"LIST"})
-                return h;
-        }
-        if (complete || at_eof) return h;
-        if (want >= kMaxHeaderBytes)
-            throw InputError(path, "header",
-                             "no blank line ends the header within the first " +
-                                 std::to_string(kMaxHeaderBytes) + " bytes");
-        want *= 4;
-    }
+            return data_file && split_ws(data_file->value) == std::vector<std::string>{"LIST"};
+        });
+    if (scan == HeaderScan::TooLong)
+        throw InputError(path, "header",
+                         "no blank line ends the header within the first " +
+                             std::to_string(kMaxHeaderBytes) + " bytes");
+    return h;
 }
 
 const Field& require_field(const NrrdHeader& h, const std::string& path, const std::string& canon,
@@ -279,32 +254,10 @@ uint64_t skip_lines(const std::string& header_path, const std::string& data_path
                          std::to_string(lines));
 }
 
-std::string dims_text(const Dims& d, VoxelType type) {
-    return std::to_string(d.x) + " x " + std::to_string(d.y) + " x " + std::to_string(d.z) + " " +
-           voxel_type_name(type);
-}
-
-// The voxels in little-endian order (a copy only on big-endian hosts).
-const uint8_t* little_endian_voxels(const Volume& vol, std::vector<uint8_t>& scratch) {
-    if (host_endian() == Endian::Little || voxel_bytes(vol.type()) == 1) return vol.bytes();
-    scratch.assign(vol.bytes(), vol.bytes() + vol.byte_count());
-    swap_bytes(scratch.data(), size_t(vol.voxel_count()), voxel_bytes(vol.type()));
-    return scratch.data();
-}
-
-const char* nrrd_type_name(VoxelType type) {
-    switch (type) {
-        case VoxelType::UInt8:
-            return "unsigned char";
-        case VoxelType::UInt16:
-            return "unsigned short";
-        case VoxelType::Int16:
-            return "short";
-        case VoxelType::Float32:
-            break;
-    }
-    return "float";
-}
+constexpr TypeName kWrittenTypes[] = {{VoxelType::UInt8, "unsigned char"},
+                                      {VoxelType::UInt16, "unsigned short"},
+                                      {VoxelType::Int16, "short"},
+                                      {VoxelType::Float32, "float"}};
 
 }  // namespace
 
@@ -328,14 +281,8 @@ Volume read_nrrd(const std::string& path) {
 
     Endian endian = host_endian();
     if (const Field* f = find_field(h, "endian")) {
-        const std::string e = to_lower(f->value);
-        if (e == "little") {
-            endian = Endian::Little;
-        } else if (e == "big") {
-            endian = Endian::Big;
-        } else {
+        if (!parse_endian(to_lower(f->value), &endian))
             throw InputError(path, f->name, "needs 'little' or 'big', got '" + f->value + "'");
-        }
     } else if (voxel_bytes(type) > 1) {
         throw InputError(
             path, "endian",
@@ -370,13 +317,7 @@ Volume read_nrrd(const std::string& path) {
             throw InputError(path, f->name,
                              "multi-file patterns ('" + f->value +
                                  "') are not supported; use a single data file");
-        data_path = join_path(dirname(path), f->value);
-        try {
-            (void)file_size(data_path);
-        } catch (const InputError& e) {
-            throw InputError(path, f->name,
-                             "cannot read data file '" + data_path + "' (" + e.what() + ")");
-        }
+        data_path = resolve_data_file(path, f->value, f->name);
     } else {
         if (!h.blank_line_found)
             throw InputError(path, "data file",
@@ -416,7 +357,7 @@ Volume read_nrrd(const std::string& path) {
         if (start > data_size) start = data_size;
         const uint64_t compressed = data_size - start;
         const uint64_t expected = uint64_t(byte_skip) + bytes;
-        if (expected / kMaxDeflateRatio > compressed + 64)
+        if (!can_inflate_to(compressed, expected))
             throw InputError(path, sizes_field.name,
                              dims_text(dims, type) + " needs " + std::to_string(bytes) +
                                  " bytes, more than " + std::to_string(compressed) +
@@ -440,12 +381,12 @@ void write_nrrd(const Volume& vol, const std::string& path, bool gzip_encoding) 
     const Dims& d = vol.dims();
     const Spacing& s = vol.spacing();
     std::string header = "NRRD0004\n# written by vvis\n";
-    header += std::string("type: ") + nrrd_type_name(vol.type()) + "\n";
+    header += std::string("type: ") + type_name(kWrittenTypes, vol.type()) + "\n";
     header += "dimension: 3\n";
     header += "sizes: " + std::to_string(d.x) + " " + std::to_string(d.y) + " " +
               std::to_string(d.z) + "\n";
-    header += "spacings: " + shortest_number(s.x) + " " + shortest_number(s.y) + " " +
-              shortest_number(s.z) + "\n";
+    header +=
+        "spacings: " + format_exact(s.x) + " " + format_exact(s.y) + " " + format_exact(s.z) + "\n";
     header += "endian: little\n";
     header += std::string("encoding: ") + (gzip_encoding ? "gzip" : "raw") + "\n";
     if (vol.type() == VoxelType::UInt16 && vol.bits_stored() < 16)

@@ -50,14 +50,8 @@ RawLayout parse_description(const std::string& description, const std::string& p
     if (!parse_voxel_type(to_lower(trim(parts[1])), &layout.type))
         throw InputError(path, "description", expected);
     if (parts.size() == 3) {
-        const std::string e = to_lower(trim(parts[2]));
-        if (e == "little") {
-            layout.endian = Endian::Little;
-        } else if (e == "big") {
-            layout.endian = Endian::Big;
-        } else {
+        if (!parse_endian(to_lower(trim(parts[2])), &layout.endian))
             throw InputError(path, "description", expected);
-        }
     }
     return layout;
 }
@@ -86,14 +80,8 @@ void write_raw(const Volume& vol, const std::string& path) {
     VVIS_CHECK(!vol.empty());
     // Little-endian, whatever the host, so that the default description reads it back.
     write_file_atomic(path, [&](std::FILE* f) {
-        const size_t width = voxel_bytes(vol.type());
-        if (host_endian() == Endian::Little || width == 1) {
-            write_bytes(f, vol.bytes(), vol.byte_count(), path);
-        } else {
-            std::vector<uint8_t> copy(vol.bytes(), vol.bytes() + vol.byte_count());
-            swap_bytes(copy.data(), size_t(vol.voxel_count()), width);
-            write_bytes(f, copy.data(), copy.size(), path);
-        }
+        std::vector<uint8_t> scratch;
+        write_bytes(f, little_endian_voxels(vol, scratch), vol.byte_count(), path);
     });
 }
 
