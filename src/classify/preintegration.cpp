@@ -183,6 +183,97 @@ void build_alpha(const DensityProfile& p, double delta, std::vector<float>& alph
 
 }  // namespace
 
+// The colour of one bin interval [a, a+1] crossed in `length` world units, forward
+// (density rising) or backward, with attenuation inside it: 9 components (emission,
+// diffuse, specular RGB) and the interval's optical depth. Tau and the components are
+// linear in t; the optical depth is exact at the Gauss-Legendre nodes; panels of optical
+// depth <= 1.
+static void interval_integral(const DensityProfile& p, int a, bool forward, double length, double* c,
+                       double* depth_out) {
+    const int k0 = forward ? a : a + 1, k1 = forward ? a + 1 : a;
+    const double t0 = p.tau[size_t(k0)], t1 = p.tau[size_t(k1)];
+    const Rgb* comps[3][2] = {{&p.emission[size_t(k0)], &p.emission[size_t(k1)]},
+                              {&p.diffuse[size_t(k0)], &p.diffuse[size_t(k1)]},
+                              {&p.specular[size_t(k0)], &p.specular[size_t(k1)]}};
+    for (int i = 0; i < 9; ++i) c[i] = 0;
+    const double od = 0.5 * (t0 + t1) * length;
+    const int panels = std::max(1, int(std::ceil(od)));
+    double depth = 0;
+    for (int q = 0; q < panels; ++q) {
+        const double fa = double(q) / panels, fz = double(q + 1) / panels;
+        const double len = length / panels;
+        const double ta = t0 + fa * (t1 - t0), tz = t0 + fz * (t1 - t0);
+        for (int g = 0; g < 8; ++g) {
+            const double node = g < 4 ? -kGaussX[3 - g] : kGaussX[g - 4];
+            const double w = (g < 4 ? kGaussW[3 - g] : kGaussW[g - 4]) * 0.5 * len;
+            const double s = 0.5 * (node + 1);
+            const double atten = std::exp(-(depth + len * (ta * s + 0.5 * (tz - ta) * s * s)));
+            const double f = fa + (fz - fa) * s;
+            for (int k = 0; k < 3; ++k)
+                add_components(c, w * atten, *comps[k][0], *comps[k][1], f, 3 * k);
+        }
+        depth += 0.5 * (ta + tz) * len;
+    }
+    *depth_out = depth;
+}
+
+// Attenuated colour for every (front i, back j), O(bins^2): along one diagonal j - i = m
+// every entry crosses |m| bin intervals of the same length delta/|m|, so the intervals'
+// own integrals are computed once per diagonal and the entries follow by sliding the
+// window: C(i) = c(i) + exp(-od(i)) * (C(i+1) - exp(-(depth of i+1 .. i+m-1)) c(i+m)).
+// Each step multiplies earlier rounding by exp(-od) <= 1, so the sweep is stable in
+// double (absolute error <= bins * 1e-16 * max colour).
+static void build_attenuated_colors(const DensityProfile& p, double delta,
+                             std::vector<std::array<Rgb, 3>>& colors) {
+    const int n = int(p.tau.size());
+    const auto store = [&](int i, int j, const double* c) {
+        colors[size_t(i) * size_t(n) + size_t(j)] = {Rgb{float(c[0]), float(c[1]), float(c[2])},
+                                                     Rgb{float(c[3]), float(c[4]), float(c[5])},
+                                                     Rgb{float(c[6]), float(c[7]), float(c[8])}};
+    };
+    for (int i = 0; i < n; ++i) {
+        const PreIntegrated e = constant_segment(p, i, delta);
+        colors[size_t(i) * size_t(n) + size_t(i)] = {e.emission, e.diffuse, e.specular};
+    }
+    tbb::parallel_for(1, n, [&](int m) {
+        const double length = delta / m;
+        for (const bool forward : {true, false}) {
+            // Interval a lies between bins a and a+1; a window of m intervals starting at
+            // bin i covers intervals i .. i+m-1 (forward: i -> i+m; backward: i+m -> i).
+            std::vector<double> c(size_t(n - 1) * 9), od(size_t(n - 1));
+            for (int a = 0; a < n - 1; ++a)
+                interval_integral(p, a, forward, length, &c[size_t(a) * 9], &od[size_t(a)]);
+            // Forward rays sweep the window start down from the last one, backward rays up
+            // from 0: either way the interval that enters is the new front and the one that
+            // leaves was the back, so no step divides by a transmittance.
+            const int last = n - 1 - m;
+            int i = forward ? last : 0;
+            double acc[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+            double depth = 0;  // optical depth of the window's intervals
+            for (int r = 0; r < m; ++r) {  // the first window, composited in ray order
+                const int a = forward ? i + r : i + m - 1 - r;
+                const double t = std::exp(-depth);
+                for (int k = 0; k < 9; ++k) acc[k] += t * c[size_t(a) * 9 + k];
+                depth += od[size_t(a)];
+            }
+            while (true) {
+                if (forward) store(i, i + m, acc);
+                else store(i + m, i, acc);
+                if (forward ? i == 0 : i == last) break;
+                const int enter = forward ? i - 1 : i + m;  // new front interval
+                const int leave = forward ? i + m - 1 : i;  // old back interval
+                const double kept = depth - od[size_t(leave)];
+                const double tail = std::exp(-kept), front = std::exp(-od[size_t(enter)]);
+                for (int k = 0; k < 9; ++k)
+                    acc[k] = c[size_t(enter) * 9 + k] +
+                             front * (acc[k] - tail * c[size_t(leave) * 9 + k]);
+                depth = kept + od[size_t(enter)];
+                i += forward ? -1 : 1;
+            }
+        }
+    });
+}
+
 PreIntegrationTable::PreIntegrationTable(const TransferFunction& tf, double sx,
                                          const PreIntegrationOptions& o)
     : PreIntegrationTable(density_profile(tf, sx, o.bins), o) {}
@@ -228,17 +319,7 @@ PreIntegrationTable::PreIntegrationTable(DensityProfile profile, const PreIntegr
         });
         return;
     }
-    tbb::parallel_for(0, n, [&](int i) {
-        const double df = double(i) / double(n - 1);
-        for (int j = 0; j < n; ++j) {
-            // The opacity stays the integral-function one computed above.
-            const PreIntegrated e =
-                i == j ? constant_segment(profile_, i, o.delta)
-                       : integrate_segment_profile(profile_, df, double(j) / double(n - 1),
-                                                   o.delta);
-            colors_[size_t(i) * size_t(n) + size_t(j)] = {e.emission, e.diffuse, e.specular};
-        }
-    });
+    build_attenuated_colors(profile_, o.delta, colors_);
 }
 
 }  // namespace vvis

@@ -247,25 +247,8 @@ TransferFunction load_transfer_function(const std::string& path) {
 }
 
 namespace {
-std::string num(double v) {
-    char buf[40];
-    std::snprintf(buf, sizeof buf, "%.17g", v);
-    // Prefer the shortest text that reads back exactly.
-    for (int digits = 6; digits < 17; ++digits) {
-        char shorter[40];
-        std::snprintf(shorter, sizeof shorter, "%.*g", digits, v);
-        if (std::strtod(shorter, nullptr) == v) return shorter;
-    }
-    return buf;
-}
-std::string num(float v) {
-    for (int digits = 6; digits <= 9; ++digits) {
-        char s[40];
-        std::snprintf(s, sizeof s, "%.*g", digits, double(v));
-        if (std::strtof(s, nullptr) == v) return s;
-    }
-    return num(double(v));
-}
+std::string num(double v) { return io::format_exact(v); }
+std::string num(float v) { return io::format_exact(v); }
 void set(pugi::xml_node n, const char* name, double v) { n.append_attribute(name) = num(v).c_str(); }
 void set_color(pugi::xml_node parent, const char* name, const Rgb& c) {
     pugi::xml_node n = parent.append_child(name);

@@ -315,6 +315,15 @@ std::string format_exact(double v) {
     return buf;
 }
 
+std::string format_exact(float v) {
+    char buf[40];
+    for (int precision = 6; precision <= 9; ++precision) {
+        std::snprintf(buf, sizeof buf, "%.*g", precision, double(v));
+        if (std::strtof(buf, nullptr) == v) break;
+    }
+    return buf;
+}
+
 std::vector<int64_t> parse_ints(const std::string& text, size_t n, const std::string& file,
                                 const std::string& field) {
     const std::vector<std::string> tokens = split_ws(text);

@@ -80,6 +80,7 @@ bool parse_double(const std::string& s, double* out);  // finite values only
 // The shortest decimal text ("%.*g" with 6 to 17 digits) that reads back as exactly v, for
 // header numbers (spacings, extents) that must survive a write and a read bit for bit.
 std::string format_exact(double v);
+std::string format_exact(float v);  // shortest text that reads back as the same float
 
 // Parses exactly n numbers from text into out; throws InputError with the field name and
 // the offending text otherwise.
