@@ -5,6 +5,7 @@
 
 #include "app/commands.h"
 #include "core/error.h"
+#include "cpu/registry.h"
 
 int main(int argc, char** argv) {
     CLI::App app{"vvis: volume rendering of 3D scalar fields", "vvis"};
@@ -14,6 +15,9 @@ int main(int argc, char** argv) {
     vvis::app::add_convert_command(app);
     vvis::app::add_histogram_command(app);
     vvis::app::add_tf_command(app);
+    vvis::register_cpu_renderers();
+    vvis::app::add_render_command(app);
+    vvis::app::add_compare_command(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

@@ -228,4 +228,15 @@ Rgb shade(const Material& m, float n_dot_l, float n_dot_h) {
             m.emission.b + m.diffuse.b * d + m.specular.b * s};
 }
 
+Rgb surface_color(const Material& m, float n_dot_l, float n_dot_h, double sx) {
+    if (m.transparent()) {
+        const float g = 0.1f + 0.9f * std::fabs(n_dot_l);
+        return {g, g, g};
+    }
+    const Rgb q = shade(m, n_dot_l, n_dot_h);
+    const double scale = m.tau > 0 ? 1.0 / m.tau : sx;
+    const auto c = [scale](float v) { return float(std::clamp(v * scale, 0.0, 1.0)); };
+    return {c(q.r), c(q.g), c(q.b)};
+}
+
 }  // namespace vvis

@@ -125,4 +125,10 @@ bool item_contains(const TfItem& item, double density, double gradient);
 // q = emission + diffuse*|n.l| + specular*|n.h|^glossiness (two-sided).
 Rgb shade(const Material& m, float n_dot_l, float n_dot_h);
 
+// The colour a material shows as an opaque surface lit by the headlight (first-hit): its
+// source per unit extinction q/tau (for curve and triangle items exactly their shaded
+// colour C*(ka + kd|n.l|) + ks|n.h|^n), or q*sx for a material that does not absorb;
+// a transparent material shows grey, 0.1 + 0.9|n.l|. Clamped to [0, 1].
+Rgb surface_color(const Material& m, float n_dot_l, float n_dot_h, double sx);
+
 }  // namespace vvis

@@ -112,6 +112,20 @@ Volume make_sphere(const Dims& dims, VoxelType type, double radius, double insid
     });
 }
 
+double test_sphere(int64_t n, double x, double y, double z) {
+    const double c = 0.5 * double(n - 1);
+    const double r = std::sqrt((x - c) * (x - c) + (y - c) * (y - c) + (z - c) * (z - c));
+    return smooth_ball(r, 0.35 * double(n - 1), 2.0);
+}
+
+Volume make_test_sphere(int64_t n, VoxelType type) {
+    VVIS_CHECK(n >= 2);
+    const double scale = unit_scale(type);
+    return fill({n, n, n}, type, {}, [&](int64_t i, int64_t j, int64_t k) {
+        return scale * test_sphere(n, double(i), double(j), double(k));
+    });
+}
+
 Volume make_nested_spheres(const Dims& dims, VoxelType type, double radius_outer,
                            double radius_inner, double value_outer, double value_inner,
                            double background, double width) {

@@ -41,6 +41,14 @@ Volume make_nested_spheres(const Dims& dims, VoxelType type, double radius_outer
                            double radius_inner, double value_outer, double value_inner,
                            double background, double width = 0);
 
+// The test sphere of the benches and of `reference --analytic sphere`: a ball of radius
+// 0.35 (n - 1) voxels around the centre of an n^3 grid, value 1 inside and 0 outside, its
+// surface smoothed over 2 voxels (smooth_ball). test_sphere gives the continuous value in
+// [0, 1] at voxel coordinates (x, y, z); make_test_sphere stores it scaled like
+// make_marschner_lobb.
+double test_sphere(int64_t n, double x, double y, double z);
+Volume make_test_sphere(int64_t n, VoxelType type = VoxelType::UInt8);
+
 // Every voxel holds value.
 Volume make_constant(const Dims& dims, VoxelType type, double value, const Spacing& spacing = {});
 

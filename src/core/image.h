@@ -62,4 +62,8 @@ void write_png(const Image& image, const std::string& path);
 void write_tiff(const Image& image, const std::string& path, int bits);
 void write_png_grey8(const Grey8Image& image, const std::string& path);
 
+// Reads a .png (8/16 bit) or .tif/.tiff (8/16 bit grey, RGB, RGBA) into premultiplied
+// floats (image_read.cpp).
+Image read_image(const std::string& path);
+
 }  // namespace vvis

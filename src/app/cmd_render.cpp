@@ -1,0 +1,214 @@
+// vvis render FILE -o OUT.png|.tif: one renderer from the registry, one view or a
+// turntable, optional RenderStats as JSON (DESIGN.md section 8).
+#include <tbb/global_control.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "app/commands.h"
+#include "classify/suggest.h"
+#include "classify/tf_xml.h"
+#include "core/error.h"
+#include "core/io/io_util.h"
+#include "core/metrics.h"
+#include "cpu/registry.h"
+
+namespace vvis::app {
+
+namespace {
+
+struct RenderOptions {
+    std::vector<std::string> files;
+    InputOptions input;
+    std::string out, tf, renderer = "raycast-2", size = "512x512", interp = "linear";
+    std::string stats, backend = "cpu", analytic;
+    double step = 1, azimuth = 0, elevation = 0, zoom = 1, brightness = 128, fov = 30;
+    double termination = 0.99;
+    double isovalue = NAN, threshold = NAN;  // data units; NaN = automatic
+    int turntable = 0, threads = 0, bits = 8;
+    bool perspective = false, no_skipping = false, preview = false;
+};
+
+std::string frame_path(const std::string& out, int index) {
+    const size_t dot = out.find_last_of('.');
+    char num[16];
+    std::snprintf(num, sizeof num, "-%03d", index);
+    return out.substr(0, dot) + num + out.substr(dot);
+}
+
+// Data units -> normalised density (DESIGN section 3).
+double to_density(const Volume& v, double data) {
+    const double stored = (data - v.rescale_intercept()) / v.rescale_slope();
+    return std::clamp(stored * v.density_scale() + v.density_offset(), 0.0, 1.0);
+}
+
+// Preview (vvis manual 3.3, 5.2): nearest reconstruction at a quarter of the pixels,
+// enlarged back to the requested size by pixel replication.
+Image upscale(const Image& small, int width, int height) {
+    Image big(width, height);
+    for (int y = 0; y < height; ++y)
+        for (int x = 0; x < width; ++x) {
+            const float* s = small.pixel(x * small.width / width, y * small.height / height);
+            big.set(x, y, s[0], s[1], s[2], s[3]);
+        }
+    return big;
+}
+
+void write_stats(const std::string& path, const RenderOptions& o, double setup_ms,
+                 const std::vector<std::pair<double, RenderStats>>& frames) {
+    std::string j = "{\n  \"renderer\": \"" + o.renderer + "\",\n";
+    char buf[512];
+    std::snprintf(buf, sizeof buf, "  \"setup_ms\": %.3f,\n  \"width\": %s,\n  \"frames\": [\n", setup_ms,
+                  o.size.substr(0, o.size.find('x')).c_str());
+    j += buf;
+    for (size_t i = 0; i < frames.size(); ++i) {
+        const RenderStats& s = frames[i].second;
+        std::snprintf(buf, sizeof buf,
+                      "    {\"azimuth\": %.6g, \"ms\": %.3f, \"setup_ms\": %.3f, \"classify_ms\": %.3f, "
+                      "\"rays_ms\": %.3f, \"rays\": %lld, \"samples\": %lld, \"bricks_skipped\": %lld, "
+                      "\"rays_terminated\": %lld, \"threads\": %d}%s\n",
+                      frames[i].first, s.total_ms, s.setup_ms, s.classify_ms, s.render_ms,
+                      (long long)s.rays, (long long)s.samples, (long long)s.bricks_skipped,
+                      (long long)s.rays_terminated, s.threads, i + 1 < frames.size() ? "," : "");
+        j += buf;
+    }
+    j += "  ]\n}\n";
+    io::write_file_atomic(path, [&](std::FILE* f) { io::write_bytes(f, j.data(), j.size(), path); });
+}
+
+void run(const RenderOptions& o) {
+    if (o.backend != "cpu")
+        throw InputError("command line", "--backend",
+                         "'" + o.backend + "' is not available yet: the GL back ends (egl, osmesa) "
+                         "come with the GL renderers; this build renders on the CPU only");
+    int width = 0, height = 0;
+    if (std::sscanf(o.size.c_str(), "%dx%d", &width, &height) != 2 || width < 1 || height < 1 ||
+        width > 16384 || height > 16384)
+        throw InputError("command line", "--size", "needs WxH with 1 <= W, H <= 16384, got '" + o.size + "'");
+    if (!io::iends_with(o.out, ".png") && !io::iends_with(o.out, ".tif") && !io::iends_with(o.out, ".tiff"))
+        throw InputError(o.out, "--output", "needs a .png, .tif or .tiff file name");
+    if (o.bits != 8 && !(o.bits == 16 && !io::iends_with(o.out, ".png")))
+        throw InputError(o.out, "--bits", "PNG is written with 8 bits; TIFF with 8 or 16");
+    RenderSettings s;
+    s.step = o.step;
+    if (!parse_interpolation(o.interp, &s.interpolation))
+        throw InputError("command line", "--interp", "must be nearest, linear or cubic, got '" + o.interp + "'");
+    s.termination_threshold = o.termination;
+    s.empty_space_skipping = !o.no_skipping;
+    s.brightness = o.brightness;
+    s.analytic = o.analytic;
+    std::unique_ptr<Renderer> renderer = create_renderer(o.renderer);
+    s.validate();
+    std::unique_ptr<tbb::global_control> limit;
+    if (o.threads > 0)
+        limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, size_t(o.threads));
+
+    const auto t0 = std::chrono::steady_clock::now();
+    const Volume v = read_volume(o.files, to_read_options(o.input));
+    TransferFunction tf = o.tf.empty() ? automatic_transfer_function(v) : load_transfer_function(o.tf);
+    if (std::isnan(o.isovalue) || std::isnan(o.threshold)) {
+        const std::vector<IsovalueSuggestion> best = suggest_isovalues(v, 1);
+        const double automatic = best.empty() ? 0.5 : best.front().density;
+        s.isovalue = std::isnan(o.isovalue) ? automatic : to_density(v, o.isovalue);
+        s.hit_threshold = std::isnan(o.threshold) ? automatic : to_density(v, o.threshold);
+    } else {
+        s.isovalue = to_density(v, o.isovalue);
+        s.hit_threshold = to_density(v, o.threshold);
+    }
+    SceneOptions so;
+    so.need_gradients = renderer->needs_gradients();
+    const Scene scene = prepare_scene(v, std::move(tf), so);
+    const double setup_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+
+    const int frames = std::max(1, o.turntable);
+    std::vector<std::pair<double, RenderStats>> all;
+    for (int f = 0; f < frames; ++f) {
+        View view;
+        view.width = width;
+        view.height = height;
+        view.azimuth = o.azimuth + 360.0 * f / frames;
+        view.elevation = o.elevation;
+        view.zoom = o.zoom;
+        view.perspective = o.perspective;
+        view.field_of_view = o.fov;
+        RenderStats st;
+        Image image;
+        if (o.preview) {
+            RenderSettings p = s;
+            p.interpolation = Interpolation::Nearest;
+            View small = view;
+            small.width = std::max(1, width / 2);
+            small.height = std::max(1, height / 2);
+            image = upscale(renderer->render(scene, small, p, &st), width, height);
+        } else {
+            image = renderer->render(scene, view, s, &st);
+        }
+        const std::string path = o.turntable > 0 ? frame_path(o.out, f) : o.out;
+        write_image(image, path, o.bits);
+        std::printf("%s: %s %dx%d azimuth %g: %.1f ms, %lld samples, %lld bricks skipped, %lld rays "
+                    "terminated early -> %s\n",
+                    v.source.c_str(), o.renderer.c_str(), width, height, view.azimuth, st.total_ms,
+                    (long long)st.samples, (long long)st.bricks_skipped, (long long)st.rays_terminated,
+                    path.c_str());
+        all.emplace_back(view.azimuth, st);
+    }
+    if (!o.stats.empty()) write_stats(o.stats, o, setup_ms, all);
+}
+
+}  // namespace
+
+void add_render_command(CLI::App& app) {
+    auto o = std::make_shared<RenderOptions>();
+    std::string names;
+    for (const RendererInfo& r : registered_renderers())
+        names += "\n  " + r.name + std::string(16 - std::min<size_t>(15, r.name.size()), ' ') + r.description;
+    auto* cmd = app.add_subcommand("render", "render a volume to an image; renderers:" + names);
+    cmd->add_option("FILE", o->files, "volume file")->required();
+    cmd->add_option("-o,--output", o->out, "output .png or .tif (turntable: OUT-000.png ...)")->required();
+    cmd->add_option("--tf", o->tf, "transfer function XML (default: automatic, from tf suggest)");
+    cmd->add_option("--renderer", o->renderer, "renderer name (default raycast-2)");
+    cmd->add_option("--size", o->size, "image size WxH (default 512x512)");
+    cmd->add_option("--step", o->step, "sample distance in units of the X spacing (default 1)");
+    cmd->add_option("--interp", o->interp, "reconstruction: nearest, linear (default), cubic");
+    cmd->add_option("--azimuth", o->azimuth, "degrees about +Y (default 0: looking along -Z)");
+    cmd->add_option("--elevation", o->elevation, "degrees about the camera's X axis");
+    cmd->add_option("--zoom", o->zoom, "1 = image height spans 1.5 x the largest extent");
+    cmd->add_flag("--perspective", o->perspective, "perspective projection (default orthographic)");
+    cmd->add_option("--fov", o->fov, "perspective field of view, degrees (default 30)");
+    cmd->add_option("--brightness", o->brightness, "0..255, 128 neutral");
+    cmd->add_option("--termination", o->termination, "early ray termination opacity (default 0.99; 1 = off)");
+    cmd->add_flag("--no-skipping", o->no_skipping, "do not skip empty bricks");
+    cmd->add_option("--isovalue", o->isovalue, "iso: isovalue in data units (default: best suggestion)");
+    cmd->add_option("--threshold", o->threshold, "first-hit: threshold in data units (default: best suggestion)");
+    cmd->add_option("--analytic", o->analytic, "reference only: sample the continuous ml or sphere field");
+    cmd->add_flag("--preview", o->preview, "preview mode: nearest reconstruction at half the resolution");
+    cmd->add_option("--threads", o->threads, "worker threads (default: all cores)");
+    cmd->add_option("--bits", o->bits, "TIFF: 8 or 16 bits per channel");
+    cmd->add_option("--backend", o->backend, "cpu (egl and osmesa are not built yet)");
+    cmd->add_option("--stats", o->stats, "write RenderStats as JSON");
+    cmd->add_option("--turntable", o->turntable, "K views around Y, azimuth stepping 360/K");
+    add_input_options(*cmd, o->input);
+    cmd->callback([o]() { run(*o); });
+}
+
+void add_compare_command(CLI::App& app) {
+    auto a = std::make_shared<std::string>(), b = std::make_shared<std::string>();
+    auto* cmd = app.add_subcommand("compare", "RMSE, PSNR and max abs error between two images");
+    cmd->add_option("A", *a, "image (.png, .tif)")->required();
+    cmd->add_option("B", *b, "image of the same size")->required();
+    cmd->callback([a, b]() {
+        const Image ia = read_image(*a), ib = read_image(*b);
+        if (ia.width != ib.width || ia.height != ib.height)
+            throw InputError(*b, "size",
+                             std::to_string(ib.width) + "x" + std::to_string(ib.height) + " differs from " +
+                                 *a + "'s " + std::to_string(ia.width) + "x" + std::to_string(ia.height));
+        const ImageError e = compare_images(ia, ib);
+        std::printf("rmse %.6g\npsnr %.3f dB\nmax_abs %.6g\n", e.rmse, e.psnr, e.max_abs);
+    });
+}
+
+}  // namespace vvis::app

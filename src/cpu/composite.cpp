@@ -1,0 +1,76 @@
+// The compositing ray casters: raycast-1 (sample, classify, shade, composite: vvis
+// Raycasting 1), raycast-2 (exact segment integration from classify: vvis Raycasting 2, made
+// exact) and raycast-preint (pre-integration table per segment). Front to back with
+// premultiplied colour; early termination at the settings' threshold.
+#include "cpu/composite.h"
+
+#include "cpu/composite_fn.h"
+
+namespace vvis {
+
+namespace {
+
+template <class Fn, class Make>
+Image cast(const RayFrame& frame, const View& view, const RenderSettings& settings, Make make,
+           RenderStats* stats) {
+    return visit_voxels(*frame.scene->volume, [&](const auto* voxels) {
+        using T = std::remove_cv_t<std::remove_pointer_t<decltype(voxels)>>;
+        const GridSampler<T> sampler(*frame.scene->volume, frame.scene->gradients.get());
+        return cast_rays<Fn>(frame, view, settings.empty_space_skipping, sampler, make, stats);
+    });
+}
+
+}  // namespace
+
+Image CompositeRenderer::render(const Scene& scene, const View& view, const RenderSettings& settings,
+                                RenderStats* stats) {
+    settings.validate();
+    const StatsTimer total;
+    RenderStats local;
+    RenderStats& st = stats ? *stats : local;
+    st = RenderStats{};
+    st.renderer = name();
+    st.threads = tbb::this_task_arena::max_concurrency();
+    const double step = step_length(scene, settings);
+    const RayFrame frame = make_frame(scene, view, settings, step);
+    st.setup_ms = total.ms();
+    Image image;
+    const StatsTimer rays;
+    if (mode_ == Mode::Sample) {
+        const Common c = common(frame, scene.brick_visible.data());
+        image = cast<Raycast1>(frame, view, settings, [&] { return Raycast1(c); }, &st);
+    } else if (mode_ == Mode::Segment) {
+        const Common c = common(frame, scene.brick_visible.data());
+        image = cast<Raycast2>(frame, view, settings, [&] { return Raycast2(c); }, &st);
+    } else {
+        const StatsTimer classify;
+        const PreIntegrationTable& table = scene.classification->preintegration(step);
+        // The table ignores gradient ranges, so a brick may only be skipped when nothing at
+        // any gradient length is visible in its density range.
+        const Visibility& vis = scene.classification->visibility();
+        std::vector<uint8_t> visible(scene.brick_visible.size());
+        for (size_t b = 0; b < visible.size(); ++b) {
+            const BrickRange& r = scene.bricks->brick(int64_t(b));
+            visible[b] = vis.any_visible(r.density_min, r.density_max, 0.0f, 1.0f);
+        }
+        st.classify_ms = classify.ms();
+        const Common c = common(frame, visible.data());
+        const bool lit = scene.classification->needs_normals() && scene.gradients;
+        image = cast<RaycastPreint>(frame, view, settings, [&] { return RaycastPreint(c, &table, lit); }, &st);
+    }
+    st.render_ms = rays.ms() - st.classify_ms;
+    apply_brightness(image, settings.brightness);
+    st.total_ms = total.ms();
+    return image;
+}
+
+std::string CompositeRenderer::name() const {
+    switch (mode_) {
+        case Mode::Sample: return "raycast-1";
+        case Mode::Segment: return "raycast-2";
+        case Mode::PreIntegrated: break;
+    }
+    return "raycast-preint";
+}
+
+}  // namespace vvis

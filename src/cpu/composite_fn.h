@@ -1,0 +1,171 @@
+// The ray functions of the compositing ray casters (used by composite.cpp and, for
+// raycast-2's exact segments, by the reference renderer). See raycast.h for the protocol.
+#pragma once
+
+#include "classify/optics.h"
+#include "cpu/lighting.h"
+
+namespace vvis {
+
+// State shared by the three: accumulated colour and transmittance.
+struct Accumulator {
+    double r = 0, g = 0, b = 0, transmittance = 1;
+    bool stopped = false;
+    void reset() {
+        r = g = b = 0;
+        transmittance = 1;
+        stopped = false;
+    }
+    // Adds a premultiplied contribution behind what is there; false when the ray is done.
+    bool add(double cr, double cg, double cb, double alpha, double threshold) {
+        r += transmittance * cr;
+        g += transmittance * cg;
+        b += transmittance * cb;
+        transmittance *= 1 - alpha;
+        if (1 - transmittance >= threshold) {
+            stopped = true;
+            return false;
+        }
+        return true;
+    }
+    void finish(float* p) const {
+        p[0] = float(r), p[1] = float(g), p[2] = float(b), p[3] = float(1 - transmittance);
+    }
+};
+
+struct Common {
+    const Classification* classification;
+    const uint8_t* visible;
+    double inv_gradient_max;
+    double threshold;
+    Vec3f light, half;
+};
+
+inline Common common(const RayFrame& f, const uint8_t* visible) {
+    return {f.scene->classification.get(), visible, f.inv_gradient_max,
+            f.settings->termination_threshold, to_vec3f(f.light), to_vec3f(f.half)};
+}
+
+class Raycast1 {
+public:
+    static constexpr bool kNeedsGradient = true;
+    explicit Raycast1(const Common& c) : c_(c), table_(&c.classification->materials()) {}
+    void begin() { acc_.reset(); }
+    bool relevant(int64_t brick) const { return c_.visible[brick] != 0; }
+    bool visit(const GridSample& s, double, double to_next) {
+        if (to_next <= 0) return true;
+        const Material& m = table_->lookup(s.density, float(s.gradient_length * c_.inv_gradient_max));
+        if (m.transparent()) return true;
+        const LightTerms lt = m.needs_lighting() ? light_terms(s.gradient, s.gradient_length, c_.light, c_.half)
+                                                  : LightTerms{};
+        const Rgb q = shade(m, lt.n_dot_l, lt.n_dot_h);
+        const double w = segment_emission_weight(m.tau, to_next);
+        return acc_.add(q.r * w, q.g * w, q.b * w, segment_alpha(m.tau, to_next), c_.threshold);
+    }
+    bool terminated() const { return acc_.stopped; }
+    void finish(float* p) const { acc_.finish(p); }
+
+private:
+    Common c_;
+    const MaterialTable* table_;
+    Accumulator acc_;
+};
+
+class Raycast2 {
+public:
+    static constexpr bool kNeedsGradient = true;
+    explicit Raycast2(const Common& c) : c_(c), segments_(&c.classification->segments()) {
+        lights_.light = c.light;
+        lights_.half = c.half;
+    }
+    void begin() {
+        acc_.reset();
+        have_prev_ = false;
+    }
+    bool relevant(int64_t brick) const { return c_.visible[brick] != 0; }
+    bool visit(const GridSample& s, double, double to_next) {
+        const SegmentSample cur = segment_sample(s, c_.inv_gradient_max);
+        bool go = true;
+        if (have_prev_ && prev_length_ > 0) {
+            const RgbaD r = segments_->integrate(prev_, cur, prev_length_, lights_);
+            if (r.a > 0 || r.r > 0 || r.g > 0 || r.b > 0) go = acc_.add(r.r, r.g, r.b, r.a, c_.threshold);
+        }
+        prev_ = cur;
+        prev_length_ = to_next;
+        have_prev_ = true;
+        return go;
+    }
+    bool terminated() const { return acc_.stopped; }
+    void finish(float* p) const { acc_.finish(p); }
+
+private:
+    Common c_;
+    const SegmentIntegrator* segments_;
+    LightDirections lights_;
+    Accumulator acc_;
+    SegmentSample prev_;
+    double prev_length_ = 0;
+    bool have_prev_ = false;
+};
+
+class RaycastPreint {
+public:
+    static constexpr bool kNeedsGradient = true;
+    RaycastPreint(const Common& c, const PreIntegrationTable* table, bool lit)
+        : c_(c), table_(table), lit_(lit) {}
+    void begin() {
+        acc_.reset();
+        have_prev_ = false;
+    }
+    bool relevant(int64_t brick) const { return c_.visible[brick] != 0; }
+    bool visit(const GridSample& s, double, double to_next) {
+        bool go = true;
+        if (have_prev_ && prev_length_ > 0) {
+            const PreIntegrated e = table_->lookup(prev_.density, s.density);
+            if (e.alpha > 0 || !(e.emission == Rgb{}) || !(e.diffuse == Rgb{}) || !(e.specular == Rgb{})) {
+                LightTerms lt;
+                float gloss = 1;
+                if (lit_) {
+                    // The normal of the segment: the mean of its ends' gradients.
+                    const float3 g{0.5f * (prev_.gradient.x + s.gradient.x), 0.5f * (prev_.gradient.y + s.gradient.y),
+                                   0.5f * (prev_.gradient.z + s.gradient.z)};
+                    const float len = std::sqrt(g.x * g.x + g.y * g.y + g.z * g.z);
+                    lt = light_terms(g, len, c_.light, c_.half);
+                    gloss = table_->glossiness(0.5f * (prev_.density + s.density));
+                }
+                const double spec = lt.n_dot_h > 0 ? std::pow(double(lt.n_dot_h), double(gloss)) : 0.0;
+                double cr = e.emission.r + e.diffuse.r * lt.n_dot_l + e.specular.r * spec;
+                double cg = e.emission.g + e.diffuse.g * lt.n_dot_l + e.specular.g * spec;
+                double cb = e.emission.b + e.diffuse.b * lt.n_dot_l + e.specular.b * spec;
+                double alpha = e.alpha;
+                const double full = table_->delta();
+                if (prev_length_ < full * (1 - 1e-9)) {
+                    // The last, shorter segment: opacity corrected to its length (exact for
+                    // constant extinction), colour scaled with it.
+                    const double corrected = correct_opacity(alpha, full, prev_length_);
+                    const double scale = alpha > 0 ? corrected / alpha : prev_length_ / full;
+                    cr *= scale, cg *= scale, cb *= scale;
+                    alpha = corrected;
+                }
+                go = acc_.add(cr, cg, cb, alpha, c_.threshold);
+            }
+        }
+        prev_ = s;
+        prev_length_ = to_next;
+        have_prev_ = true;
+        return go;
+    }
+    bool terminated() const { return acc_.stopped; }
+    void finish(float* p) const { acc_.finish(p); }
+
+private:
+    Common c_;
+    const PreIntegrationTable* table_;
+    bool lit_;
+    Accumulator acc_;
+    GridSample prev_;
+    double prev_length_ = 0;
+    bool have_prev_ = false;
+};
+
+}  // namespace vvis

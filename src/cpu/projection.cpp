@@ -1,0 +1,276 @@
+#include "cpu/projection.h"
+
+#include <limits>
+
+#include "cpu/lighting.h"
+#include "cpu/raycast.h"
+
+namespace vvis {
+
+namespace {
+
+// Bricks a projection may skip: first-hit skips bricks entirely below its threshold, iso
+// bricks that do not contain its isovalue (the scaffold resumes one sample early, so a
+// crossing into the next brick is still found); mip, minip and xray see every sample.
+struct BrickFilter {
+    const BrickGrid* bricks = nullptr;
+    double lo = 0, hi = 1;  // relevant when the brick's range meets [lo, hi]
+    bool skip = false;
+    bool relevant(int64_t b) const {
+        if (!skip) return true;
+        const BrickRange& r = bricks->brick(b);
+        return r.density_max >= lo && r.density_min <= hi;
+    }
+};
+
+class Extremum {
+public:
+    static constexpr bool kNeedsGradient = false;
+    Extremum(bool maximum, const BrickFilter& f) : maximum_(maximum), filter_(f) {}
+    void begin() {
+        value_ = maximum_ ? -1.0f : 2.0f;
+        any_ = false;
+    }
+    bool relevant(int64_t b) const { return filter_.relevant(b); }
+    bool visit(const GridSample& s, double, double) {
+        value_ = maximum_ ? std::max(value_, s.density) : std::min(value_, s.density);
+        any_ = true;
+        return true;
+    }
+    bool terminated() const { return false; }
+    void finish(float* p) const {
+        if (!any_) return;
+        p[0] = p[1] = p[2] = value_;
+        p[3] = 1;
+    }
+
+private:
+    bool maximum_;
+    BrickFilter filter_;
+    float value_ = 0;
+    bool any_ = false;
+};
+
+// Average density along the ray inside the volume: the trapezoid rule over the segments.
+class Average {
+public:
+    static constexpr bool kNeedsGradient = false;
+    void begin() {
+        sum_ = length_ = 0;
+        have_prev_ = false;
+    }
+    bool relevant(int64_t) const { return true; }
+    bool visit(const GridSample& s, double, double to_next) {
+        if (have_prev_) {
+            sum_ += 0.5 * (prev_ + s.density) * prev_length_;
+            length_ += prev_length_;
+        }
+        prev_ = s.density;
+        prev_length_ = to_next;
+        have_prev_ = true;
+        return true;
+    }
+    bool terminated() const { return false; }
+    void finish(float* p) const {
+        if (!have_prev_) return;
+        const float v = length_ > 0 ? float(sum_ / length_) : prev_;
+        p[0] = p[1] = p[2] = v;
+        p[3] = 1;
+    }
+
+private:
+    double sum_ = 0, length_ = 0, prev_length_ = 0;
+    float prev_ = 0;
+    bool have_prev_ = false;
+};
+
+// First sample at or above the threshold, shown in the TF's surface colour at that point.
+class FirstHit {
+public:
+    static constexpr bool kNeedsGradient = true;
+    FirstHit(const RayFrame& f, const BrickFilter& filter)
+        : classification_(f.scene->classification.get()), filter_(filter),
+          threshold_(float(f.settings->hit_threshold)), inv_g_(f.inv_gradient_max),
+          light_(to_vec3f(f.light)), half_(to_vec3f(f.half)), sx_(f.scene->volume->spacing().x) {}
+    void begin() { hit_ = false; }
+    bool relevant(int64_t b) const { return filter_.relevant(b); }
+    bool visit(const GridSample& s, double, double) {
+        if (s.density < threshold_) return true;
+        const LightTerms lt = light_terms(s.gradient, s.gradient_length, light_, half_);
+        const Material& m = classification_->materials().lookup(s.density, float(s.gradient_length * inv_g_));
+        color_ = surface_color(m, lt.n_dot_l, lt.n_dot_h, sx_);
+        hit_ = true;
+        return false;
+    }
+    bool terminated() const { return false; }
+    void finish(float* p) const {
+        if (!hit_) return;
+        p[0] = color_.r, p[1] = color_.g, p[2] = color_.b, p[3] = 1;
+    }
+
+private:
+    const Classification* classification_;
+    BrickFilter filter_;
+    float threshold_;
+    double inv_g_;
+    Vec3f light_, half_;
+    double sx_;
+    Rgb color_;
+    bool hit_ = false;
+};
+
+template <class T>
+double density_at(const GridSampler<T>& s, Interpolation interp, const Vec3& o, const Vec3& d, double t,
+                  const double inv_sp[3]) {
+    return s.sample(interp, (o.x + d.x * t) * inv_sp[0], (o.y + d.y * t) * inv_sp[1],
+                    (o.z + d.z * t) * inv_sp[2], false)
+        .density;
+}
+
+template <class T>
+bool find_iso(const GridSampler<T>& sampler, const Scene& scene, const RenderSettings& settings,
+              const Vec3& o, const Vec3& d, double t0, double t1, double step, double* t_hit) {
+    const Spacing sp = scene.volume->spacing();
+    const double inv_sp[3] = {1 / sp.x, 1 / sp.y, 1 / sp.z};
+    const double iso = settings.isovalue;
+    const double min_spacing = std::min({sp.x, sp.y, sp.z});
+    double ta = t0;
+    double fa = density_at(sampler, settings.interpolation, o, d, ta, inv_sp) - iso;
+    if (fa == 0) {
+        *t_hit = ta;
+        return true;
+    }
+    while (ta < t1) {
+        const double tb = std::min(t1, ta + step);
+        const double fb = density_at(sampler, settings.interpolation, o, d, tb, inv_sp) - iso;
+        if ((fa < 0) != (fb < 0) || fb == 0) {
+            double lo = ta, hi = tb, flo = fa;
+            // Bisection to a bracket below 1e-4 voxel (of the finest spacing).
+            while (hi - lo > 1e-4 * min_spacing) {
+                const double mid = 0.5 * (lo + hi);
+                const double fm = density_at(sampler, settings.interpolation, o, d, mid, inv_sp) - iso;
+                if ((fm < 0) == (flo < 0) && fm != 0) {
+                    lo = mid;
+                    flo = fm;
+                } else {
+                    hi = mid;
+                }
+            }
+            *t_hit = 0.5 * (lo + hi);
+            return true;
+        }
+        ta = tb;
+        fa = fb;
+    }
+    return false;
+}
+
+}  // namespace
+
+bool find_isosurface(const Scene& scene, const RenderSettings& settings, const Vec3& origin,
+                     const Vec3& dir, double t0, double t1, double step, double* t_hit) {
+    return visit_voxels(*scene.volume, [&](const auto* voxels) {
+        using T = std::remove_cv_t<std::remove_pointer_t<decltype(voxels)>>;
+        const GridSampler<T> sampler(*scene.volume, scene.gradients.get());
+        return find_iso(sampler, scene, settings, origin, dir, t0, t1, step, t_hit);
+    });
+}
+
+namespace {
+
+// The iso renderer walks its own rays (bisection needs the ray, not only the samples).
+template <class T>
+Image render_iso(const RayFrame& frame, const View& view, RenderStats* stats) {
+    const Scene& scene = *frame.scene;
+    const RenderSettings& settings = *frame.settings;
+    const GridSampler<T> sampler(*scene.volume, scene.gradients.get());
+    const Spacing sp = scene.volume->spacing();
+    const double inv_sp[3] = {1 / sp.x, 1 / sp.y, 1 / sp.z};
+    const PhongShading& ph = settings.iso_shading;
+    const Vec3f light = to_vec3f(frame.light), half = to_vec3f(frame.half);
+    Image image(view.width, view.height);
+    std::atomic<int64_t> rays{0}, hits{0};
+    tbb::parallel_for(0, view.height, [&](int py) {
+        int64_t n_rays = 0, n_hits = 0;
+        for (int px = 0; px < view.width; ++px) {
+            Vec3 o, d;
+            frame.camera.ray(px, py, &o, &d);
+            double t0, t1, t;
+            if (!clip_to_box(o, d, scene.box_max, &t0, &t1)) continue;
+            if (frame.camera.perspective) t0 = std::max(t0, 0.0);
+            ++n_rays;
+            if (!find_iso(sampler, scene, settings, o, d, t0, t1, frame.step, &t)) continue;
+            ++n_hits;
+            const GridSample s = sampler.linear((o.x + d.x * t) * inv_sp[0], (o.y + d.y * t) * inv_sp[1],
+                                                (o.z + d.z * t) * inv_sp[2], true);
+            const LightTerms lt = light_terms(s.gradient, s.gradient_length, light, half);
+            const double diffuse = ph.ambient + ph.diffuse * lt.n_dot_l;
+            const double spec = ph.specular * std::pow(double(lt.n_dot_h), ph.exponent);
+            const Rgb& c = settings.iso_color;
+            image.set(px, py, float(std::min(1.0, c.r * diffuse + spec)),
+                      float(std::min(1.0, c.g * diffuse + spec)), float(std::min(1.0, c.b * diffuse + spec)),
+                      1.0f);
+        }
+        rays += n_rays;
+        hits += n_hits;
+    });
+    stats->rays = rays;
+    stats->rays_terminated = hits;  // an iso ray ends at its hit
+    return image;
+}
+
+}  // namespace
+
+std::string ProjectionRenderer::name() const {
+    switch (mode_) {
+        case Mode::Maximum: return "mip";
+        case Mode::Minimum: return "minip";
+        case Mode::Average: return "xray";
+        case Mode::FirstHit: return "first-hit";
+        case Mode::Iso: break;
+    }
+    return "iso";
+}
+
+Image ProjectionRenderer::render(const Scene& scene, const View& view, const RenderSettings& settings,
+                                 RenderStats* stats) {
+    settings.validate();
+    const StatsTimer total;
+    RenderStats local;
+    RenderStats& st = stats ? *stats : local;
+    st = RenderStats{};
+    st.renderer = name();
+    st.threads = tbb::this_task_arena::max_concurrency();
+    const RayFrame frame = make_frame(scene, view, settings, step_length(scene, settings));
+    st.setup_ms = total.ms();
+    const StatsTimer rays;
+    BrickFilter filter;
+    filter.bricks = scene.bricks.get();
+    filter.skip = settings.empty_space_skipping && filter.bricks;
+    if (mode_ == Mode::FirstHit) filter.lo = settings.hit_threshold, filter.hi = 1.0;
+    if (mode_ == Mode::Iso) filter.lo = filter.hi = settings.isovalue;
+    Image image = visit_voxels(*scene.volume, [&](const auto* voxels) {
+        using T = std::remove_cv_t<std::remove_pointer_t<decltype(voxels)>>;
+        const bool skip = settings.empty_space_skipping;
+        const GridSampler<T> sampler(*scene.volume, scene.gradients.get());
+        switch (mode_) {
+            case Mode::Maximum:
+            case Mode::Minimum: {
+                BrickFilter none;
+                const bool maximum = mode_ == Mode::Maximum;
+                return cast_rays<Extremum>(frame, view, false, sampler, [&] { return Extremum(maximum, none); }, &st);
+            }
+            case Mode::Average: return cast_rays<Average>(frame, view, false, sampler, [] { return Average(); }, &st);
+            case Mode::FirstHit:
+                return cast_rays<FirstHit>(frame, view, skip, sampler, [&] { return FirstHit(frame, filter); }, &st);
+            case Mode::Iso: break;
+        }
+        return render_iso<T>(frame, view, &st);
+    });
+    st.render_ms = rays.ms();
+    apply_brightness(image, settings.brightness);
+    st.total_ms = total.ms();
+    return image;
+}
+
+}  // namespace vvis

@@ -1,0 +1,165 @@
+// The ray-casting scaffold every CPU ray caster shares: tiles on oneTBB threads, the
+// camera, box clipping, sample positions, empty-space skipping over the min-max bricks and
+// early ray termination. A renderer supplies a RayFunction (what to do with the samples);
+// the scaffold supplies where the samples are.
+//
+// Sample positions along a ray clipped to the box of voxel centres [t0, t1]:
+// t_k = t0 + k * step for k = 0..floor((t1 - t0)/step), then t1 itself when the last t_k
+// falls short of it, so segments between consecutive positions tile [t0, t1] exactly.
+// Skipping: before sampling a position the scaffold looks at the brick that holds it; if
+// the ray function calls the brick irrelevant (for composite renderers: nothing in it can
+// be visible), it jumps to the first position past the brick and resumes one position
+// earlier, so the segment that enters the next brick is still integrated from its true
+// front sample. Positions never move, so skipping changes the work, not the image.
+//
+// A RayFunction has:
+//   static constexpr bool kNeedsGradient (when the scene has gradients, sample them)
+//   void begin();                                  a new ray
+//   bool relevant(int64_t brick) const;            may the scaffold skip this brick?
+//   bool visit(const GridSample& s, double t, double to_next);  false: stop the ray
+//   bool terminated() const;                       stopped by early termination?
+//   void finish(float rgba[4]) const;              the pixel (premultiplied)
+#pragma once
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+
+#include "cpu/camera.h"
+#include "cpu/sampler.h"
+
+namespace vvis {
+
+struct RayFrame {
+    const Scene* scene = nullptr;
+    const RenderSettings* settings = nullptr;
+    Camera camera;
+    double step = 1;        // world units between samples
+    double spacing[3] = {1, 1, 1};
+    double inv_gradient_max = 0;  // normalises gradient length for the TF axis
+    Vec3 light, half;       // unit vectors, towards the light
+};
+
+RayFrame make_frame(const Scene& scene, const View& view, const RenderSettings& settings,
+                    double step_world);
+
+// The world length of one step of the settings (step in units of the X spacing).
+inline double step_length(const Scene& scene, const RenderSettings& settings) {
+    return settings.step * scene.volume->spacing().x;
+}
+
+// Exit distance along the ray from the voxel-coordinate box [lo, hi] (per axis) that
+// contains the point origin + t*dir.
+inline double exit_distance(const Vec3& o, const Vec3& d, const double lo[3], const double hi[3],
+                            const double spacing[3]) {
+    const double oo[3] = {o.x, o.y, o.z}, dd[3] = {d.x, d.y, d.z};
+    double t = 1e300;
+    for (int a = 0; a < 3; ++a) {
+        if (dd[a] > 0) t = std::min(t, (hi[a] * spacing[a] - oo[a]) / dd[a]);
+        else if (dd[a] < 0) t = std::min(t, (lo[a] * spacing[a] - oo[a]) / dd[a]);
+    }
+    return t;
+}
+
+// Runs the ray function over every pixel; the image is identical for any thread count
+// (every pixel is computed on its own; stats are integer sums).
+// Sampler: GridSampler<T> or any type with the same sample(interp, x, y, z, gradient).
+template <class RayFunction, class Sampler, class MakeRayFunction>
+Image cast_rays(const RayFrame& frame, const View& view, bool skipping, const Sampler& sampler,
+                MakeRayFunction make, RenderStats* stats) {
+    const Scene& scene = *frame.scene;
+    const RenderSettings& settings = *frame.settings;
+    Image image(view.width, view.height);
+    const bool with_gradient = RayFunction::kNeedsGradient && scene.gradients;
+    const BrickGrid* bricks = scene.bricks.get();
+    skipping = skipping && bricks && settings.interpolation != Interpolation::Cubic;
+    const int tile = std::max(1, settings.tile_size);
+    const int tiles_x = (view.width + tile - 1) / tile, tiles_y = (view.height + tile - 1) / tile;
+    std::atomic<int64_t> samples{0}, skipped{0}, terminated{0}, rays{0};
+    const double inv_sp[3] = {1 / frame.spacing[0], 1 / frame.spacing[1], 1 / frame.spacing[2]};
+    const int64_t bsize = bricks ? bricks->brick_size() : 1;
+
+    tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y), [&](const tbb::blocked_range<int>& r) {
+        int64_t n_samples = 0, n_skipped = 0, n_terminated = 0, n_rays = 0;
+        RayFunction fn = make();
+        for (int t = r.begin(); t != r.end(); ++t) {
+            const int x0 = (t % tiles_x) * tile, y0 = (t / tiles_x) * tile;
+            for (int py = y0; py < std::min(y0 + tile, view.height); ++py) {
+                for (int px = x0; px < std::min(x0 + tile, view.width); ++px) {
+                    Vec3 o, d;
+                    frame.camera.ray(px, py, &o, &d);
+                    double t0, t1;
+                    if (!clip_to_box(o, d, scene.box_max, &t0, &t1)) continue;
+                    if (frame.camera.perspective) t0 = std::max(t0, 0.0);
+                    if (t1 < t0) continue;
+                    ++n_rays;
+                    fn.begin();
+                    const double step = frame.step;
+                    const int64_t last_k = int64_t(std::floor((t1 - t0) / step + 1e-9));
+                    const bool extra = t1 - (t0 + double(last_k) * step) > 1e-9 * step;
+                    const int64_t count = last_k + 1 + (extra ? 1 : 0);
+                    const auto position = [&](int64_t k) {
+                        return k <= last_k ? t0 + double(k) * step : t1;
+                    };
+                    for (int64_t k = 0; k < count; ++k) {
+                        const double tk = position(k);
+                        const double x = (o.x + d.x * tk) * inv_sp[0], y = (o.y + d.y * tk) * inv_sp[1],
+                                     z = (o.z + d.z * tk) * inv_sp[2];
+                        if (skipping) {
+                            const int64_t bx = std::clamp<int64_t>(int64_t(x) / bsize, 0, bricks->brick_dims().x - 1);
+                            const int64_t by = std::clamp<int64_t>(int64_t(y) / bsize, 0, bricks->brick_dims().y - 1);
+                            const int64_t bz = std::clamp<int64_t>(int64_t(z) / bsize, 0, bricks->brick_dims().z - 1);
+                            const int64_t b = bricks->brick_index(bx, by, bz);
+                            if (!fn.relevant(b)) {
+                                const double lo[3] = {double(bx * bsize), double(by * bsize), double(bz * bsize)};
+                                const double hi[3] = {double((bx + 1) * bsize), double((by + 1) * bsize),
+                                                      double((bz + 1) * bsize)};
+                                const double t_exit = exit_distance(o, d, lo, hi, frame.spacing);
+                                // First position beyond the brick, then one back.
+                                int64_t next = int64_t(std::floor((t_exit - t0) / step)) + 1;
+                                next = std::max(next, k + 1);
+                                if (next - 1 > k) {
+                                    ++n_skipped;
+                                    k = next - 2;  // the loop's ++k lands on next - 1
+                                    continue;
+                                }
+                            }
+                        }
+                        const GridSample s = sampler.sample(settings.interpolation, x, y, z, with_gradient);
+                        ++n_samples;
+                        const double to_next = k + 1 < count ? position(k + 1) - tk : 0.0;
+                        if (!fn.visit(s, tk, to_next)) break;
+                    }
+                    if (fn.terminated()) ++n_terminated;
+                    float* p = image.pixel(px, py);
+                    fn.finish(p);
+                }
+            }
+        }
+        samples += n_samples;
+        skipped += n_skipped;
+        terminated += n_terminated;
+        rays += n_rays;
+    });
+    if (stats) {
+        stats->samples = samples;
+        stats->bricks_skipped = skipped;
+        stats->rays_terminated = terminated;
+        stats->rays = rays;
+    }
+    return image;
+}
+
+// Times a render and fills the common stats fields.
+struct StatsTimer {
+    std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+    double ms() const {
+        return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    }
+};
+
+}  // namespace vvis

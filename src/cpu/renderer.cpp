@@ -1,0 +1,108 @@
+#include "cpu/renderer.h"
+
+#include <cmath>
+
+#include "core/error.h"
+#include "cpu/raycast.h"
+
+namespace vvis {
+
+const char* interpolation_name(Interpolation i) {
+    switch (i) {
+        case Interpolation::Nearest: return "nearest";
+        case Interpolation::Linear: return "linear";
+        case Interpolation::Cubic: return "cubic";
+    }
+    return "?";
+}
+
+bool parse_interpolation(const std::string& name, Interpolation* out) {
+    for (Interpolation i : {Interpolation::Nearest, Interpolation::Linear, Interpolation::Cubic}) {
+        if (name == interpolation_name(i)) {
+            *out = i;
+            return true;
+        }
+    }
+    return false;
+}
+
+void RenderSettings::validate() const {
+    const auto fail = [](const std::string& field, const std::string& what) {
+        throw InputError("settings", field, what);
+    };
+    if (!(step > 0) || !std::isfinite(step) || step > 1e4) fail("step", "must be a positive number");
+    if (!(termination_threshold > 0 && termination_threshold <= 1))
+        fail("termination", "the early-termination threshold must lie in (0, 1]");
+    if (!(brightness >= 0 && brightness <= 255)) fail("brightness", "must lie in 0..255");
+    if (!(isovalue >= 0 && isovalue <= 1)) fail("isovalue", "must be a density in [0, 1]");
+    if (!(hit_threshold >= 0 && hit_threshold <= 1)) fail("threshold", "must be a density in [0, 1]");
+    if (tile_size < 1) fail("tile", "must be at least 1");
+    if (!analytic.empty() && analytic != "ml" && analytic != "sphere")
+        fail("analytic", "must be ml or sphere, got '" + analytic + "'");
+}
+
+void apply_brightness(Image& image, double brightness) {
+    if (brightness == 128) return;
+    const float s = float(brightness / 128.0);
+    for (size_t i = 0; i < image.rgba.size(); i += 4) {
+        image.rgba[i] *= s;
+        image.rgba[i + 1] *= s;
+        image.rgba[i + 2] *= s;
+    }
+}
+
+Scene prepare_scene(const Volume& volume, TransferFunction tf, const SceneOptions& options) {
+    Scene scene;
+    scene.volume = &volume;
+    const Dims d = volume.dims();
+    const Spacing s = volume.spacing();
+    scene.box_max[0] = double(d.x - 1) * s.x;
+    scene.box_max[1] = double(d.y - 1) * s.y;
+    scene.box_max[2] = double(d.z - 1) * s.z;
+    const int bits = volume.type() == VoxelType::UInt8 ? 8 : 16;
+    auto classification = std::make_shared<Classification>(std::move(tf), s.x, bits);
+    if (options.need_gradients || classification->needs_gradients())
+        scene.gradients = std::make_shared<GradientField>(compute_gradients(volume));
+    scene.bricks = std::make_shared<BrickGrid>(
+        build_bricks(volume, scene.gradients.get(), options.brick_size));
+    const Visibility& vis = classification->visibility();
+    const double inv_g = scene.gradients && scene.gradients->max_length > 0
+                             ? 1.0 / scene.gradients->max_length
+                             : 0.0;
+    scene.brick_visible.resize(size_t(scene.bricks->brick_count()));
+    for (int64_t b = 0; b < scene.bricks->brick_count(); ++b) {
+        const BrickRange& r = scene.bricks->brick(b);
+        // Without gradients every sample has gradient length 0 on the TF axis.
+        const float gmin = scene.gradients ? float(r.gradient_min * inv_g) : 0.0f;
+        const float gmax = scene.gradients ? float(r.gradient_max * inv_g) : 0.0f;
+        scene.brick_visible[size_t(b)] =
+            vis.any_visible(r.density_min, r.density_max, std::min(gmin, 1.0f), std::min(gmax, 1.0f));
+    }
+    scene.classification = std::move(classification);
+    return scene;
+}
+
+RayFrame make_frame(const Scene& scene, const View& view, const RenderSettings& settings,
+                    double step_world) {
+    RayFrame f;
+    f.scene = &scene;
+    f.settings = &settings;
+    const Volume& v = *scene.volume;
+    const Dims d = v.dims();
+    const Spacing s = v.spacing();
+    const double extent =
+        std::max({double(d.x) * s.x, double(d.y) * s.y, double(d.z) * s.z});
+    f.camera = make_camera(view, scene.box_max, extent);
+    f.step = step_world;
+    f.spacing[0] = s.x;
+    f.spacing[1] = s.y;
+    f.spacing[2] = s.z;
+    f.inv_gradient_max = scene.gradients && scene.gradients->max_length > 0
+                             ? 1.0 / scene.gradients->max_length
+                             : 0.0;
+    f.light = f.camera.light();
+    f.half = f.light;  // headlight: light and view directions coincide
+    return f;
+}
+
+}  // namespace vvis

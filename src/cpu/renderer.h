@@ -1,0 +1,111 @@
+// The renderer interface shared by every CPU and GL renderer (DESIGN.md section 5):
+// a Scene (volume + derived fields + classification), a View and RenderSettings in,
+// an Image and RenderStats out. Renderers are created by name from the registry
+// (registry.h); parameters are validated once, in validate().
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "classify/classification.h"
+#include "core/bricks.h"
+#include "core/gradient.h"
+#include "core/image.h"
+#include "core/volume.h"
+
+namespace vvis {
+
+// The camera (DESIGN section 3, "View"): orbits the centre of the box of voxel centres.
+// Azimuth rotates about +Y, elevation about the camera's X axis (degrees); azimuth 0,
+// elevation 0 looks along -Z with +Y up; row 0 at the top; rays through pixel centres. At
+// zoom 1 the image height spans 1.5 x the largest extent (max over axes of n * spacing).
+struct View {
+    int width = 512, height = 512;
+    double azimuth = 0, elevation = 0;
+    double zoom = 1;
+    bool perspective = false;
+    double field_of_view = 30;  // degrees, vertical, perspective only
+};
+
+enum class Interpolation { Nearest, Linear, Cubic };
+const char* interpolation_name(Interpolation i);
+bool parse_interpolation(const std::string& name, Interpolation* out);
+
+// Phong coefficients of the iso renderer (TU/e assignment defaults).
+struct PhongShading {
+    double ambient = 0.1, diffuse = 0.7, specular = 0.2, exponent = 100;
+};
+
+struct RenderSettings {
+    double step = 1.0;  // in units of the X spacing (vvis manual 5.2)
+    Interpolation interpolation = Interpolation::Linear;
+    // Stop a ray once its opacity reaches this (1 = never); error bounded by 1 - threshold.
+    double termination_threshold = 0.99;
+    bool empty_space_skipping = true;
+    double brightness = 128;  // 0..255, 128 neutral: colour * brightness / 128
+    // iso: isovalue; first-hit: threshold (normalised density, DESIGN section 3).
+    double isovalue = 0.5;
+    double hit_threshold = 0.5;
+    PhongShading iso_shading;
+    Rgb iso_color{1, 1, 1};
+    // reference: the step is min(step, 1/64); analytic field instead of the grid ("" = grid).
+    std::string analytic;
+    int tile_size = 16;
+
+    // Throws InputError (file "settings") for out-of-range values.
+    void validate() const;
+};
+
+// What a render did, for --stats and the benches.
+struct RenderStats {
+    std::string renderer;
+    double setup_ms = 0;     // camera, per-frame tables
+    double classify_ms = 0;  // classification tables built for this frame (pre-integration)
+    double render_ms = 0;    // rays
+    double total_ms = 0;
+    int64_t rays = 0;
+    int64_t samples = 0;
+    int64_t bricks_skipped = 0;
+    int64_t rays_terminated = 0;  // early ray termination
+    int threads = 0;
+};
+
+// Everything derived from one volume and one transfer function. The gradients and bricks
+// are computed only when needed (prepare_scene); a renderer that needs gradients the
+// scene lacks computes nothing itself but says so.
+struct Scene {
+    const Volume* volume = nullptr;
+    std::shared_ptr<const GradientField> gradients;  // null when the TF needs none
+    std::shared_ptr<const BrickGrid> bricks;
+    std::shared_ptr<const Classification> classification;
+    // Per brick: could anything in it be visible under the classification?
+    std::vector<uint8_t> brick_visible;
+    // The box rays are clipped to: voxel centres, world units.
+    double box_max[3] = {0, 0, 0};
+};
+
+struct SceneOptions {
+    bool need_gradients = false;  // force gradients (iso shading, first-hit normals)
+    int brick_size = 8;
+};
+
+// Builds the scene's derived fields for a transfer function: gradients only when the TF
+// (or options) needs them, bricks always, brick visibility from the classification.
+Scene prepare_scene(const Volume& volume, TransferFunction tf, const SceneOptions& options = {});
+
+class Renderer {
+public:
+    virtual ~Renderer() = default;
+    virtual std::string name() const = 0;
+    // Does this renderer need gradients even when the TF does not (iso shading)?
+    virtual bool needs_gradients() const { return false; }
+    virtual Image render(const Scene& scene, const View& view, const RenderSettings& settings,
+                         RenderStats* stats) = 0;
+};
+
+// Brightness (DESIGN section 3): colour * brightness / 128, alpha unchanged; one place.
+void apply_brightness(Image& image, double brightness);
+
+}  // namespace vvis
