@@ -1,0 +1,297 @@
+// CPU renderers against analytic cases first (constant slab, planted maximum, isosurface
+// on a sphere, the view convention), then invariances (threads, skipping, step halving).
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "classify/optics.h"
+#include "core/error.h"
+#include "core/generators.h"
+#include "core/metrics.h"
+#include "cpu/camera.h"
+#include "cpu/projection.h"
+#include "cpu/registry.h"
+
+namespace vvis {
+namespace {
+
+TfItem box_item(double d0, double d1, Rgb emissive, double absorptivity, Rgb diffuse = {}) {
+    TfItem it;
+    BoxItem b;
+    b.density = {d0, d1};
+    b.gradient = {0, 1};
+    b.emissive = emissive;
+    b.diffuse = diffuse;
+    b.absorptivity = absorptivity;
+    it.shape = b;
+    return it;
+}
+
+Image render(const std::string& name, const Scene& scene, const View& view, const RenderSettings& s,
+             RenderStats* stats = nullptr) {
+    register_cpu_renderers();
+    return create_renderer(name)->render(scene, view, s, stats);
+}
+
+View small_view(int w = 32, int h = 32) {
+    View v;
+    v.width = w;
+    v.height = h;
+    return v;
+}
+
+// A constant slab: every ray along -Z crosses (nz-1)*sz of constant tau and q.
+TEST(CpuRender, ConstantSlabTransmitsExpMinusTauL) {
+    const Spacing sp{0.5, 0.5, 0.25};
+    Volume v = make_constant({9, 9, 17}, VoxelType::UInt8, 128, sp);
+    TransferFunction tf;
+    tf.items = {box_item(0.4, 0.6, {0.3f, 0.2f, 0.1f}, 0.7)};
+    const Scene scene = prepare_scene(v, tf);
+    const double sx = sp.x, tau = 0.7 / sx, L = 16 * sp.z;
+    const double expect_alpha = 1 - std::exp(-tau * L);
+    const double expect_red = 0.3 / sx * expect_alpha / tau;
+    RenderSettings s;
+    s.termination_threshold = 1;
+    View view = small_view(3, 3);
+    view.zoom = 4;  // every pixel inside the slab's face
+    for (const char* name : {"raycast-2", "raycast-1", "raycast-preint", "reference"}) {
+        for (double step : {1.0, 0.3}) {
+            s.step = step;
+            const Image img = render(name, scene, view, s);
+            const float* p = img.pixel(1, 1);
+            EXPECT_NEAR(p[3], expect_alpha, 1e-5) << name << " step " << step;
+            EXPECT_NEAR(p[0], expect_red, 1e-5) << name << " step " << step;
+        }
+    }
+}
+
+// A linear ramp along z and a TF whose extinction changes with density: raycast-1's error
+// against the reference falls as the step halves; raycast-2 is far closer at every step.
+TEST(CpuRender, ErrorFallsAsTheStepHalves) {
+    Volume v = make_ramp({17, 17, 65}, VoxelType::Float32, {1, 1, 1}, 0, 0, 1.0);
+    TransferFunction tf;
+    for (int i = 0; i < 8; ++i)
+        tf.items.push_back(box_item(i / 8.0, (i + 1) / 8.0, {0.05f * i, 0.1f, 0.3f}, 0.02 * (i + 1)));
+    const Scene scene = prepare_scene(v, tf);
+    RenderSettings s;
+    s.termination_threshold = 1;
+    View view = small_view(8, 8);
+    view.zoom = 3;
+    const Image ref = render("reference", scene, view, s);
+    double previous = 1e9;
+    for (double step : {4.0, 2.0, 1.0, 0.5}) {
+        s.step = step;
+        const double e1 = rmse(render("raycast-1", scene, view, s), ref);
+        const double e2 = rmse(render("raycast-2", scene, view, s), ref);
+        EXPECT_LT(e1, previous) << step;
+        EXPECT_LT(e2, 1e-5) << step;  // piecewise-constant boxes on a linear ramp: exact
+        previous = e1;
+    }
+}
+
+TEST(CpuRender, MipFindsAPlantedMaximum) {
+    Volume v = make_noise({20, 20, 20}, VoxelType::UInt16, 3, 0, 30000);
+    v.voxels<uint16_t>()[v.index(10, 10, 10)] = 60000;
+    v.update_value_range();
+    const Scene scene = prepare_scene(v, TransferFunction{});
+    View view = small_view(1, 1);  // one ray through the centre of the box: (9.5, 9.5, z)
+    RenderSettings s;
+    s.interpolation = Interpolation::Nearest;
+    const Image img = render("mip", scene, view, s);
+    EXPECT_NEAR(img.pixel(0, 0)[0], 60000.0 / 65535.0, 1e-6);
+    const Image minimum = render("minip", scene, view, s);
+    EXPECT_LE(minimum.pixel(0, 0)[0], 30000.0 / 65535.0);
+}
+
+// Along a ray through a row of voxel centres, trilinear reconstruction of the distance to
+// an integer centre is exactly piecewise linear, so the refined hit must lie on the radius.
+TEST(CpuRender, IsosurfaceHitOnASphereLiesOnTheRadius) {
+    const int n = 41;
+    const double c = 20, radius = 13.37;
+    Volume v({n, n, n}, VoxelType::Float32);
+    for (int k = 0; k < n; ++k)
+        for (int j = 0; j < n; ++j)
+            for (int i = 0; i < n; ++i)
+                v.voxels<float>()[v.index(i, j, k)] =
+                    float(std::sqrt((i - c) * (i - c) + (j - c) * (j - c) + (k - c) * (k - c)));
+    v.update_value_range();  // 0 .. max distance
+    const Scene scene = prepare_scene(v, TransferFunction{}, {true, 8});
+    RenderSettings s;
+    s.isovalue = (radius - v.value_min()) / (v.value_max() - v.value_min());
+    const Vec3 centre{c, c, c};
+    const Vec3 dirs[6] = {{0, 0, -1}, {0, 0, 1}, {1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}};
+    for (const Vec3& d : dirs) {
+        const Vec3 origin = centre - d * 30.0;
+        double t0, t1, t;
+        ASSERT_TRUE(clip_to_box(origin, d, scene.box_max, &t0, &t1));
+        ASSERT_TRUE(find_isosurface(scene, s, origin, d, t0, t1, 1.0, &t));
+        const double r = ((origin + d * t) - centre).length();
+        EXPECT_NEAR(r, radius, 1e-3);
+    }
+}
+
+// A marker voxel at +X, +Y, +Z corner region: where the view convention puts it.
+TEST(CpuRender, OrientationFollowsTheViewConvention) {
+    const int n = 21;
+    Volume v({n, n, n}, VoxelType::UInt8);
+    v.voxels<uint8_t>()[v.index(17, 15, 10)] = 255;  // right (+X) and up (+Y) of the centre
+    v.update_value_range();
+    const Scene scene = prepare_scene(v, TransferFunction{});
+    RenderSettings s;
+    View view = small_view(60, 60);
+    const auto brightest = [&](const View& vw, int* bx, int* by) {
+        const Image img = render("mip", scene, vw, s);
+        float best = -1;
+        for (int y = 0; y < img.height; ++y)
+            for (int x = 0; x < img.width; ++x)
+                if (img.pixel(x, y)[0] > best) best = img.pixel(x, y)[0], *bx = x, *by = y;
+    };
+    int x, y;
+    // Azimuth 0: looking along -Z, +X right, +Y up (row 0 at the top).
+    brightest(view, &x, &y);
+    EXPECT_GT(x, 30);
+    EXPECT_LT(y, 30);
+    // Azimuth 90: the camera sits on +X looking along -X; +Z is to the left... so +X
+    // points at the camera and the marker's +Y still shows up; its z = centre.
+    view.azimuth = 90;
+    brightest(view, &x, &y);
+    EXPECT_NEAR(x, 30, 2);
+    EXPECT_LT(y, 30);
+    // Elevation 90: looking down -Y from above, +X right, -Z up.
+    view.azimuth = 0;
+    view.elevation = 90;
+    brightest(view, &x, &y);
+    EXPECT_GT(x, 30);
+    EXPECT_NEAR(y, 30, 2);
+}
+
+TEST(CpuRender, ImagesDoNotDependOnTheThreadCount) {
+    const Volume v = make_marschner_lobb(24);
+    TransferFunction tf;
+    tf.items = {box_item(0.4, 0.7, {0.2f, 0.3f, 0.4f}, 0.8, {0.5f, 0.5f, 0.5f})};
+    const Scene scene = prepare_scene(v, tf);
+    View view = small_view(40, 30);
+    view.azimuth = 33;
+    view.elevation = 21;
+    RenderSettings s;
+    s.step = 0.5;
+    register_cpu_renderers();
+    for (const std::string& name : renderer_names("cpu")) {
+        Image one, two;
+        {
+            tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
+            one = render(name, scene, view, s);
+        }
+        {
+            tbb::global_control c(tbb::global_control::max_allowed_parallelism, 2);
+            two = render(name, scene, view, s);
+        }
+        ASSERT_EQ(one.rgba.size(), two.rgba.size());
+        EXPECT_EQ(std::memcmp(one.rgba.data(), two.rgba.data(), one.rgba.size() * sizeof(float)), 0) << name;
+    }
+}
+
+TEST(CpuRender, SkippingChangesTheWorkNotTheImage) {
+    // A sparse scene: a small sphere in a big empty volume, TF visible only on it.
+    const Volume v = make_sphere({48, 40, 36}, VoxelType::UInt8, 8, 200, 0, 2);
+    TransferFunction tf;
+    tf.items = {box_item(0.3, 1.0, {0.4f, 0.3f, 0.2f}, 0.6, {0.6f, 0.6f, 0.6f})};
+    const Scene scene = prepare_scene(v, tf);
+    View view = small_view(48, 48);
+    view.azimuth = 25;
+    view.elevation = -17;
+    RenderSettings s;
+    s.step = 0.7;
+    s.hit_threshold = 0.3;
+    for (const char* name : {"raycast-1", "raycast-2", "raycast-preint", "first-hit", "reference"}) {
+        RenderStats with, without;
+        s.empty_space_skipping = true;
+        const Image a = render(name, scene, view, s, &with);
+        s.empty_space_skipping = false;
+        const Image b = render(name, scene, view, s, &without);
+        EXPECT_GT(with.bricks_skipped, 0) << name;
+        EXPECT_LT(with.samples, without.samples) << name;
+        EXPECT_LE(max_abs_error(a, b), 1e-6) << name;
+        double alpha = 0;
+        for (size_t i = 3; i < a.rgba.size(); i += 4) alpha = std::max(alpha, double(a.rgba[i]));
+        EXPECT_GT(alpha, 0.1) << name << ": the sphere must be visible";
+    }
+}
+
+TEST(CpuRender, EarlyTerminationErrorIsBoundedByOneMinusThreshold) {
+    const Volume v = make_constant({9, 9, 33}, VoxelType::UInt8, 200);
+    TransferFunction tf;
+    tf.items = {box_item(0.0, 1.0, {0.5f, 0.5f, 0.5f}, 0.5)};
+    const Scene scene = prepare_scene(v, tf);
+    View view = small_view(4, 4);
+    view.zoom = 3;
+    RenderSettings s;
+    s.termination_threshold = 1;
+    const Image full = render("raycast-2", scene, view, s);
+    s.termination_threshold = 0.95;
+    RenderStats st;
+    const Image early = render("raycast-2", scene, view, s, &st);
+    EXPECT_GT(st.rays_terminated, 0);
+    // Colour values are per unit opacity at most 0.5/0.5 = 1 here, so the colour error is
+    // bounded by the transmittance left, 1 - threshold.
+    EXPECT_LE(max_abs_error(full, early), 1 - 0.95);
+    EXPECT_GT(max_abs_error(full, early), 0.0);
+}
+
+TEST(CpuRender, BrightnessScalesColourOnly) {
+    const Volume v = make_constant({5, 5, 5}, VoxelType::UInt8, 200);
+    TransferFunction tf;
+    tf.items = {box_item(0.0, 1.0, {0.1f, 0.1f, 0.1f}, 0.2)};
+    const Scene scene = prepare_scene(v, tf);
+    RenderSettings s;
+    const Image a = render("raycast-2", scene, small_view(4, 4), s);
+    s.brightness = 255;
+    const Image b = render("raycast-2", scene, small_view(4, 4), s);
+    EXPECT_NEAR(b.pixel(2, 2)[0], 255.0 / 128.0 * a.pixel(2, 2)[0], 1e-6);
+    EXPECT_EQ(b.pixel(2, 2)[3], a.pixel(2, 2)[3]);
+}
+
+TEST(CpuRender, RegistryListsEveryRendererAndRejectsUnknownNames) {
+    register_cpu_renderers();
+    const std::vector<std::string> names = renderer_names("cpu");
+    for (const char* expected : {"raycast-1", "raycast-2", "raycast-preint", "mip", "minip", "xray",
+                                 "first-hit", "iso", "reference"})
+        EXPECT_NE(std::find(names.begin(), names.end(), expected), names.end()) << expected;
+    try {
+        create_renderer("raycast-9");
+        FAIL();
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("raycast-2"), std::string::npos);
+    }
+    RenderSettings bad;
+    bad.step = 0;
+    EXPECT_THROW(bad.validate(), InputError);
+}
+
+TEST(CpuRender, ReferenceOnTheAnalyticFieldIsCloseToTheGrid) {
+    const Volume v = make_marschner_lobb(41);
+    TransferFunction tf;
+    TfItem it;
+    CurveItem c;
+    c.points = {{0.44, {1, 1, 1}, 0.0}, {0.56, {1, 1, 1}, 0.3}};
+    c.shading = {0.2, 0.7, 0.3, 20};
+    it.shape = c;
+    tf.items = {it};
+    const Scene scene = prepare_scene(v, tf);
+    View view = small_view(24, 24);
+    view.elevation = 30;
+    RenderSettings s;
+    s.step = 1.0 / 16;
+    const Image grid = render("reference", scene, view, s);
+    s.analytic = "ml";
+    const Image analytic = render("reference", scene, view, s);
+    // The grid misses the fine ripples, but the images agree broadly (and differ).
+    const double e = rmse(grid, analytic);
+    EXPECT_GT(e, 1e-4);
+    EXPECT_LT(e, 0.15);
+}
+
+}  // namespace
+}  // namespace vvis
