@@ -17,6 +17,7 @@ void add_histogram_command(CLI::App& app);
 void add_tf_command(CLI::App& app);
 void add_render_command(CLI::App& app);  // needs register_cpu_renderers() first
 void add_compare_command(CLI::App& app);
+void add_bench_command(CLI::App& app);
 
 // Options every command that reads a volume shares: --raw and --spacing.
 struct InputOptions {

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
     vvis::register_cpu_renderers();
     vvis::app::add_render_command(app);
     vvis::app::add_compare_command(app);
+    vvis::app::add_bench_command(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
