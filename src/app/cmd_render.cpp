@@ -109,14 +109,15 @@ void run(const RenderOptions& o) {
     const auto t0 = std::chrono::steady_clock::now();
     const Volume v = read_volume(o.files, to_read_options(o.input));
     TransferFunction tf = o.tf.empty() ? automatic_transfer_function(v) : load_transfer_function(o.tf);
-    if (std::isnan(o.isovalue) || std::isnan(o.threshold)) {
+    const bool uses_values = o.renderer == "iso" || o.renderer == "first-hit";
+    if (uses_values && (std::isnan(o.isovalue) || std::isnan(o.threshold))) {
         const std::vector<IsovalueSuggestion> best = suggest_isovalues(v, 1);
         const double automatic = best.empty() ? 0.5 : best.front().density;
         s.isovalue = std::isnan(o.isovalue) ? automatic : to_density(v, o.isovalue);
         s.hit_threshold = std::isnan(o.threshold) ? automatic : to_density(v, o.threshold);
     } else {
-        s.isovalue = to_density(v, o.isovalue);
-        s.hit_threshold = to_density(v, o.threshold);
+        if (!std::isnan(o.isovalue)) s.isovalue = to_density(v, o.isovalue);
+        if (!std::isnan(o.threshold)) s.hit_threshold = to_density(v, o.threshold);
     }
     SceneOptions so;
     so.need_gradients = renderer->needs_gradients();

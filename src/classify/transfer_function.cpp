@@ -32,10 +32,6 @@ bool TfItem::operator==(const TfItem& o) const {
     return description == o.description && enabled == o.enabled && shape == o.shape;
 }
 
-bool Material::transparent() const {
-    return tau <= 0 && emission == Rgb{} && diffuse == Rgb{} && specular == Rgb{};
-}
-
 bool item_contains(const TfItem& item, double density, double gradient) {
     if (const auto* box = std::get_if<BoxItem>(&item.shape))
         return box->density.contains(density) && box->gradient.contains(gradient);
@@ -220,9 +216,24 @@ void TransferFunction::validate(const std::string& file) const {
     }
 }
 
+float specular_power(float x, float exponent) {
+    // Integer exponents (the common case: 20, 100) by repeated squaring, exact to float
+    // rounding and several times faster than pow.
+    const int e = int(exponent);
+    if (float(e) == exponent && e >= 0 && e <= 1024) {
+        float result = 1, base = x;
+        for (int k = e; k > 0; k >>= 1) {
+            if (k & 1) result *= base;
+            base *= base;
+        }
+        return result;
+    }
+    return std::pow(x, exponent);
+}
+
 Rgb shade(const Material& m, float n_dot_l, float n_dot_h) {
     const float d = std::fabs(n_dot_l);
-    const float s = m.specular == Rgb{} ? 0.0f : std::pow(std::fabs(n_dot_h), m.glossiness);
+    const float s = m.specular == Rgb{} ? 0.0f : specular_power(std::fabs(n_dot_h), m.glossiness);
     return {m.emission.r + m.diffuse.r * d + m.specular.r * s,
             m.emission.g + m.diffuse.g * d + m.specular.g * s,
             m.emission.b + m.diffuse.b * d + m.specular.b * s};

@@ -88,7 +88,10 @@ struct Material {
     float tau = 0;
     Rgb emission, diffuse, specular;
     float glossiness = 1;
-    bool transparent() const;  // produces neither opacity nor emission under any lighting
+    // Produces neither opacity nor emission under any lighting.
+    bool transparent() const {
+        return tau <= 0 && emission == Rgb{} && diffuse == Rgb{} && specular == Rgb{};
+    }
     bool needs_lighting() const { return !(diffuse == Rgb{}) || !(specular == Rgb{}); }
 };
 
@@ -124,6 +127,8 @@ bool item_contains(const TfItem& item, double density, double gradient);
 // The source density q for a material lit by a white light of unit intensity:
 // q = emission + diffuse*|n.l| + specular*|n.h|^glossiness (two-sided).
 Rgb shade(const Material& m, float n_dot_l, float n_dot_h);
+// x^exponent for x in [0, 1]; integer exponents by repeated squaring.
+float specular_power(float x, float exponent);
 
 // The colour a material shows as an opaque surface lit by the headlight (first-hit): its
 // source per unit extinction q/tau (for curve and triangle items exactly their shaded

@@ -15,11 +15,13 @@
 #include <string>
 #include <vector>
 
+#include "core/memory.h"
+
 namespace vvis {
 
 struct Image {
     int width = 0, height = 0;
-    std::vector<float> rgba;  // premultiplied, size 4 * width * height
+    LargeVector<float> rgba;  // premultiplied, size 4 * width * height (huge pages)
 
     Image() = default;
     Image(int w, int h) : width(w), height(h), rgba(size_t(4) * size_t(w) * size_t(h), 0.0f) {}

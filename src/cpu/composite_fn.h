@@ -48,14 +48,17 @@ inline Common common(const RayFrame& f, const uint8_t* visible) {
 
 class Raycast1 {
 public:
-    static constexpr bool kNeedsGradient = true;
-    explicit Raycast1(const Common& c) : c_(c), table_(&c.classification->materials()) {}
+    explicit Raycast1(const Common& c)
+        : c_(c), table_(&c.classification->materials()), by_gradient_(table_->gradient_bins() > 1) {}
     void begin() { acc_.reset(); }
     bool relevant(int64_t brick) const { return c_.visible[brick] != 0; }
-    bool visit(const GridSample& s, double, double to_next) {
+    template <class G>
+    bool visit(GridSample& s, double, double to_next, const G& gradient) {
         if (to_next <= 0) return true;
+        if (by_gradient_) gradient(s);
         const Material& m = table_->lookup(s.density, float(s.gradient_length * c_.inv_gradient_max));
         if (m.transparent()) return true;
+        if (m.needs_lighting()) gradient(s);
         const LightTerms lt = m.needs_lighting() ? light_terms(s.gradient, s.gradient_length, c_.light, c_.half)
                                                   : LightTerms{};
         const Rgb q = shade(m, lt.n_dot_l, lt.n_dot_h);
@@ -68,13 +71,19 @@ public:
 private:
     Common c_;
     const MaterialTable* table_;
+    bool by_gradient_;
     Accumulator acc_;
 };
 
+// Could the segment between densities a and b show anything (at any gradient length)?
+inline bool segment_may_be_visible(const Visibility& v, float a, float b) {
+    return v.any_visible(std::min(a, b), std::max(a, b), 0.0f, 1.0f);
+}
+
 class Raycast2 {
 public:
-    static constexpr bool kNeedsGradient = true;
-    explicit Raycast2(const Common& c) : c_(c), segments_(&c.classification->segments()) {
+    explicit Raycast2(const Common& c)
+        : c_(c), segments_(&c.classification->segments()), visibility_(&c.classification->visibility()) {
         lights_.light = c.light;
         lights_.half = c.half;
     }
@@ -83,14 +92,17 @@ public:
         have_prev_ = false;
     }
     bool relevant(int64_t brick) const { return c_.visible[brick] != 0; }
-    bool visit(const GridSample& s, double, double to_next) {
-        const SegmentSample cur = segment_sample(s, c_.inv_gradient_max);
+    template <class G>
+    bool visit(GridSample& s, double, double to_next, const G& gradient) {
         bool go = true;
-        if (have_prev_ && prev_length_ > 0) {
-            const RgbaD r = segments_->integrate(prev_, cur, prev_length_, lights_);
+        if (have_prev_ && prev_length_ > 0 && segment_may_be_visible(*visibility_, prev_.density, s.density)) {
+            gradient(prev_);
+            gradient(s);
+            const RgbaD r = segments_->integrate(segment_sample(prev_, c_.inv_gradient_max),
+                                                 segment_sample(s, c_.inv_gradient_max), prev_length_, lights_);
             if (r.a > 0 || r.r > 0 || r.g > 0 || r.b > 0) go = acc_.add(r.r, r.g, r.b, r.a, c_.threshold);
         }
-        prev_ = cur;
+        prev_ = s;
         prev_length_ = to_next;
         have_prev_ = true;
         return go;
@@ -101,16 +113,16 @@ public:
 private:
     Common c_;
     const SegmentIntegrator* segments_;
+    const Visibility* visibility_;
     LightDirections lights_;
     Accumulator acc_;
-    SegmentSample prev_;
+    GridSample prev_;
     double prev_length_ = 0;
     bool have_prev_ = false;
 };
 
 class RaycastPreint {
 public:
-    static constexpr bool kNeedsGradient = true;
     RaycastPreint(const Common& c, const PreIntegrationTable* table, bool lit)
         : c_(c), table_(table), lit_(lit) {}
     void begin() {
@@ -118,7 +130,8 @@ public:
         have_prev_ = false;
     }
     bool relevant(int64_t brick) const { return c_.visible[brick] != 0; }
-    bool visit(const GridSample& s, double, double to_next) {
+    template <class G>
+    bool visit(GridSample& s, double, double to_next, const G& gradient) {
         bool go = true;
         if (have_prev_ && prev_length_ > 0) {
             const PreIntegrated e = table_->lookup(prev_.density, s.density);
@@ -126,6 +139,8 @@ public:
                 LightTerms lt;
                 float gloss = 1;
                 if (lit_) {
+                    gradient(prev_);
+                    gradient(s);
                     // The normal of the segment: the mean of its ends' gradients.
                     const float3 g{0.5f * (prev_.gradient.x + s.gradient.x), 0.5f * (prev_.gradient.y + s.gradient.y),
                                    0.5f * (prev_.gradient.z + s.gradient.z)};
@@ -133,7 +148,7 @@ public:
                     lt = light_terms(g, len, c_.light, c_.half);
                     gloss = table_->glossiness(0.5f * (prev_.density + s.density));
                 }
-                const double spec = lt.n_dot_h > 0 ? std::pow(double(lt.n_dot_h), double(gloss)) : 0.0;
+                const double spec = lt.n_dot_h > 0 ? double(specular_power(lt.n_dot_h, gloss)) : 0.0;
                 double cr = e.emission.r + e.diffuse.r * lt.n_dot_l + e.specular.r * spec;
                 double cg = e.emission.g + e.diffuse.g * lt.n_dot_l + e.specular.g * spec;
                 double cb = e.emission.b + e.diffuse.b * lt.n_dot_l + e.specular.b * spec;

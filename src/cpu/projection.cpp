@@ -25,14 +25,14 @@ struct BrickFilter {
 
 class Extremum {
 public:
-    static constexpr bool kNeedsGradient = false;
     Extremum(bool maximum, const BrickFilter& f) : maximum_(maximum), filter_(f) {}
     void begin() {
         value_ = maximum_ ? -1.0f : 2.0f;
         any_ = false;
     }
     bool relevant(int64_t b) const { return filter_.relevant(b); }
-    bool visit(const GridSample& s, double, double) {
+    template <class G>
+    bool visit(GridSample& s, double, double, const G&) {
         value_ = maximum_ ? std::max(value_, s.density) : std::min(value_, s.density);
         any_ = true;
         return true;
@@ -54,13 +54,13 @@ private:
 // Average density along the ray inside the volume: the trapezoid rule over the segments.
 class Average {
 public:
-    static constexpr bool kNeedsGradient = false;
     void begin() {
         sum_ = length_ = 0;
         have_prev_ = false;
     }
     bool relevant(int64_t) const { return true; }
-    bool visit(const GridSample& s, double, double to_next) {
+    template <class G>
+    bool visit(GridSample& s, double, double to_next, const G&) {
         if (have_prev_) {
             sum_ += 0.5 * (prev_ + s.density) * prev_length_;
             length_ += prev_length_;
@@ -87,15 +87,16 @@ private:
 // First sample at or above the threshold, shown in the TF's surface colour at that point.
 class FirstHit {
 public:
-    static constexpr bool kNeedsGradient = true;
     FirstHit(const RayFrame& f, const BrickFilter& filter)
         : classification_(f.scene->classification.get()), filter_(filter),
           threshold_(float(f.settings->hit_threshold)), inv_g_(f.inv_gradient_max),
           light_(to_vec3f(f.light)), half_(to_vec3f(f.half)), sx_(f.scene->volume->spacing().x) {}
     void begin() { hit_ = false; }
     bool relevant(int64_t b) const { return filter_.relevant(b); }
-    bool visit(const GridSample& s, double, double) {
+    template <class G>
+    bool visit(GridSample& s, double, double, const G& gradient) {
         if (s.density < threshold_) return true;
+        gradient(s);
         const LightTerms lt = light_terms(s.gradient, s.gradient_length, light_, half_);
         const Material& m = classification_->materials().lookup(s.density, float(s.gradient_length * inv_g_));
         color_ = surface_color(m, lt.n_dot_l, lt.n_dot_h, sx_);

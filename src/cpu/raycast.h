@@ -12,11 +12,16 @@
 // earlier, so the segment that enters the next brick is still integrated from its true
 // front sample. Positions never move, so skipping changes the work, not the image.
 //
+// Samples arrive without their gradient; a ray function that needs one (a visible sample
+// that is shaded, a visible segment) asks for it through the `gradient` callable, so empty
+// and transparent stretches cost a density lookup only.
+//
 // A RayFunction has:
-//   static constexpr bool kNeedsGradient (when the scene has gradients, sample them)
 //   void begin();                                  a new ray
 //   bool relevant(int64_t brick) const;            may the scaffold skip this brick?
-//   bool visit(const GridSample& s, double t, double to_next);  false: stop the ray
+//   template <class G> bool visit(GridSample& s, double t, double to_next, const G& gradient);
+//                                                  false: stop the ray; gradient(sample) fills
+//                                                  in a sample's gradient
 //   bool terminated() const;                       stopped by early termination?
 //   void finish(float rgba[4]) const;              the pixel (premultiplied)
 #pragma once
@@ -74,7 +79,7 @@ Image cast_rays(const RayFrame& frame, const View& view, bool skipping, const Sa
     const Scene& scene = *frame.scene;
     const RenderSettings& settings = *frame.settings;
     Image image(view.width, view.height);
-    const bool with_gradient = RayFunction::kNeedsGradient && scene.gradients;
+    const auto gradient = [&](GridSample& s) { sampler.add_gradient(settings.interpolation, s); };
     const BrickGrid* bricks = scene.bricks.get();
     skipping = skipping && bricks && settings.interpolation != Interpolation::Cubic;
     const int tile = std::max(1, settings.tile_size);
@@ -82,6 +87,9 @@ Image cast_rays(const RayFrame& frame, const View& view, bool skipping, const Sa
     std::atomic<int64_t> samples{0}, skipped{0}, terminated{0}, rays{0};
     const double inv_sp[3] = {1 / frame.spacing[0], 1 / frame.spacing[1], 1 / frame.spacing[2]};
     const int64_t bsize = bricks ? bricks->brick_size() : 1;
+    const double inv_bsize = 1.0 / double(bsize);
+    const int64_t bmax[3] = {bricks ? bricks->brick_dims().x - 1 : 0, bricks ? bricks->brick_dims().y - 1 : 0,
+                             bricks ? bricks->brick_dims().z - 1 : 0};
 
     tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y), [&](const tbb::blocked_range<int>& r) {
         int64_t n_samples = 0, n_skipped = 0, n_terminated = 0, n_rays = 0;
@@ -110,9 +118,10 @@ Image cast_rays(const RayFrame& frame, const View& view, bool skipping, const Sa
                         const double x = (o.x + d.x * tk) * inv_sp[0], y = (o.y + d.y * tk) * inv_sp[1],
                                      z = (o.z + d.z * tk) * inv_sp[2];
                         if (skipping) {
-                            const int64_t bx = std::clamp<int64_t>(int64_t(x) / bsize, 0, bricks->brick_dims().x - 1);
-                            const int64_t by = std::clamp<int64_t>(int64_t(y) / bsize, 0, bricks->brick_dims().y - 1);
-                            const int64_t bz = std::clamp<int64_t>(int64_t(z) / bsize, 0, bricks->brick_dims().z - 1);
+                            // floor(x) / bsize == floor(x / bsize) for x >= 0; clamped.
+                            const int64_t bx = std::clamp<int64_t>(int64_t(x * inv_bsize), 0, bmax[0]);
+                            const int64_t by = std::clamp<int64_t>(int64_t(y * inv_bsize), 0, bmax[1]);
+                            const int64_t bz = std::clamp<int64_t>(int64_t(z * inv_bsize), 0, bmax[2]);
                             const int64_t b = bricks->brick_index(bx, by, bz);
                             if (!fn.relevant(b)) {
                                 const double lo[3] = {double(bx * bsize), double(by * bsize), double(bz * bsize)};
@@ -129,10 +138,10 @@ Image cast_rays(const RayFrame& frame, const View& view, bool skipping, const Sa
                                 }
                             }
                         }
-                        const GridSample s = sampler.sample(settings.interpolation, x, y, z, with_gradient);
+                        GridSample s = sampler.sample(settings.interpolation, x, y, z, false);
                         ++n_samples;
                         const double to_next = k + 1 < count ? position(k + 1) - tk : 0.0;
-                        if (!fn.visit(s, tk, to_next)) break;
+                        if (!fn.visit(s, tk, to_next, gradient)) break;
                     }
                     if (fn.terminated()) ++n_terminated;
                     float* p = image.pixel(px, py);

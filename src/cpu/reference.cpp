@@ -31,8 +31,14 @@ public:
             const double gz = (value(x, y, z + h) - value(x, y, z - h)) / (2 * h * spacing_.z);
             s.gradient = {float(gx), float(gy), float(gz)};
             s.gradient_length = float(std::sqrt(gx * gx + gy * gy + gz * gz));
+            s.has_gradient = true;
         }
+        s.x = x, s.y = y, s.z = z;
         return s;
+    }
+
+    void add_gradient(Interpolation interp, GridSample& s) const {
+        if (!s.has_gradient) s = sample(interp, s.x, s.y, s.z, true);
     }
 
 private:

@@ -25,6 +25,8 @@ struct GridSample {
     float density = 0;
     float gradient_length = 0;  // |grad|, 1/world unit
     float3 gradient;            // grad density (the normal is its negative)
+    bool has_gradient = false;  // gradient and gradient_length are filled in
+    double x = 0, y = 0, z = 0; // where (voxel coordinates), for a gradient fetched later
 };
 
 template <class T>
@@ -32,21 +34,40 @@ class GridSampler {
 public:
     GridSampler(const Volume& v, const GradientField* g)
         : voxels_(v.voxels<T>()), gradients_(g), nx_(v.dims().x), ny_(v.dims().y),
-          nz_(v.dims().z), scale_(v.density_scale()), offset_(v.density_offset()) {}
+          nz_(v.dims().z), scale_(v.density_scale()), offset_(v.density_offset()) {
+        // When every stored value maps into [0, 1] (always for uint8, for uint16 within its
+        // bits), mapping after interpolating equals interpolating mapped values: one
+        // multiply-add per sample instead of eight clamped ones.
+        map_after_ = !std::is_floating_point_v<T> && v.value_min() >= v.density_low() &&
+                     v.value_max() <= v.density_high();
+    }
 
     float density_at_voxel(int64_t i, int64_t j, int64_t k) const {
         return float(density_of(voxels_[index(i, j, k)], scale_, offset_));
     }
 
     GridSample sample(Interpolation interp, double x, double y, double z, bool with_gradient) const {
+        GridSample s;
         switch (interp) {
-            case Interpolation::Nearest: return nearest(x, y, z, with_gradient);
-            case Interpolation::Linear: return linear(x, y, z, with_gradient);
-            case Interpolation::Cubic: break;
+            case Interpolation::Nearest: s = nearest(x, y, z, with_gradient); break;
+            case Interpolation::Linear: s = linear(x, y, z, with_gradient); break;
+            case Interpolation::Cubic:
+                if (with_gradient) s = linear(x, y, z, true);
+                s.density = cubic(x, y, z);
+                break;
         }
-        GridSample s = with_gradient ? linear(x, y, z, true) : GridSample{};
-        s.density = cubic(x, y, z);
+        s.x = x, s.y = y, s.z = z;
         return s;
+    }
+
+    // Fills in the gradient of a sample taken without it.
+    void add_gradient(Interpolation interp, GridSample& s) const {
+        if (s.has_gradient || !gradients_) return;
+        const GridSample g = interp == Interpolation::Nearest ? nearest(s.x, s.y, s.z, true)
+                                                              : linear(s.x, s.y, s.z, true);
+        s.gradient = g.gradient;
+        s.gradient_length = g.gradient_length;
+        s.has_gradient = true;
     }
 
     GridSample nearest(double x, double y, double z, bool with_gradient) const {
@@ -57,6 +78,7 @@ public:
         if (with_gradient && gradients_) {
             s.gradient = gradients_->gradient[index(i, j, k)];
             s.gradient_length = gradients_->length[index(i, j, k)];
+            s.has_gradient = true;
         }
         return s;
     }
@@ -78,7 +100,12 @@ public:
                              (1 - fx) * fy * fz,             fx * fy * fz};
         GridSample s;
         double d = 0;
-        for (int n = 0; n < 8; ++n) d += w[n] * density_of(voxels_[c[n]], scale_, offset_);
+        if (map_after_) {
+            for (int n = 0; n < 8; ++n) d += w[n] * double(voxels_[c[n]]);
+            d = std::clamp(d * scale_ + offset_, 0.0, 1.0);
+        } else {
+            for (int n = 0; n < 8; ++n) d += w[n] * density_of(voxels_[c[n]], scale_, offset_);
+        }
         s.density = float(d);
         if (with_gradient && gradients_) {
             double gx = 0, gy = 0, gz = 0;
@@ -90,6 +117,7 @@ public:
             }
             s.gradient = {float(gx), float(gy), float(gz)};
             s.gradient_length = float(std::sqrt(gx * gx + gy * gy + gz * gz));
+            s.has_gradient = true;
         }
         return s;
     }
@@ -136,23 +164,21 @@ private:
     size_t index(int64_t i, int64_t j, int64_t k) const { return size_t(i + nx_ * (j + ny_ * k)); }
     static int64_t clampi(int64_t i, int64_t n) { return i < 0 ? 0 : (i >= n ? n - 1 : i); }
     // Lower cell corner and fraction; the last cell absorbs the upper border.
-    static void split(double x, int64_t n, int64_t* i0, double* f) {
-        if (n <= 1) {
-            *i0 = 0;
-            *f = 0;
-            return;
-        }
-        double fl = std::floor(x);
-        if (fl < 0) fl = 0;
-        if (fl > double(n - 2)) fl = double(n - 2);
-        *i0 = int64_t(fl);
-        *f = std::clamp(x - fl, 0.0, 1.0);
+    static inline __attribute__((always_inline)) void split(double x, int64_t n, int64_t* i0, double* f) {
+        // Samples lie in [0, n-1] up to rounding; truncation is floor there.
+        int64_t i = x > 0 ? int64_t(x) : 0;
+        const int64_t top = n > 1 ? n - 2 : 0;
+        if (i > top) i = top;
+        *i0 = i;
+        const double frac = n > 1 ? x - double(i) : 0.0;
+        *f = frac < 0 ? 0.0 : (frac > 1 ? 1.0 : frac);
     }
 
     const T* voxels_;
     const GradientField* gradients_;
     int64_t nx_, ny_, nz_;
     double scale_, offset_;
+    bool map_after_ = false;
 };
 
 }  // namespace vvis
