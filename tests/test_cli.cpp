@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <tiffio.h>
 
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -231,6 +232,37 @@ TEST(Cli, BadArgumentsExitWith2) {
     EXPECT_NE(spacing.output.find("--spacing"), std::string::npos) << spacing.output;
     EXPECT_EQ(run_vvis("--help").status, 0);
     EXPECT_EQ(run_vvis("info --help").status, 0);
+}
+
+TEST(Cli, TfSuggestFindsBothBoundariesOfNestedSpheres) {
+    TempDir dir;
+    write_volume(test::nested_spheres_volume(), dir.file("spheres.nrrd"));
+    const test::RunResult r = run_vvis("tf suggest --count 2 --bins 64 " + quoted(dir.file("spheres.nrrd")) +
+                                       " --write-tf " + quoted(dir.file("auto.xml")));
+    ASSERT_EQ(r.status, 0) << r.output;
+    // Rows "rank isovalue stored density score": both boundaries within one bin (200/64).
+    std::istringstream lines(r.output);
+    std::string line;
+    std::getline(lines, line);  // header
+    std::vector<double> values;
+    for (int i = 0; i < 2 && std::getline(lines, line); ++i) {
+        std::istringstream row(line);
+        int rank;
+        double value;
+        row >> rank >> value;
+        values.push_back(value);
+    }
+    ASSERT_EQ(values.size(), 2u) << r.output;
+    std::sort(values.begin(), values.end());
+    EXPECT_NEAR(values[0], 50, 200.0 / 64) << r.output;
+    EXPECT_NEAR(values[1], 150, 200.0 / 64) << r.output;
+    const test::RunResult v = run_vvis("tf validate " + quoted(dir.file("auto.xml")));
+    EXPECT_EQ(v.status, 0) << v.output;
+    test::write_text(dir.file("bad.xml"), "<vvis-transfer-function version=\"1\">\n<blob/>\n</vvis-transfer-function>");
+    const test::RunResult bad = run_vvis("tf validate " + quoted(dir.file("bad.xml")));
+    EXPECT_EQ(bad.status, 2);
+    EXPECT_NE(bad.output.find("bad.xml: line 2, <blob>"), std::string::npos) << bad.output;
+    EXPECT_EQ(run_vvis("tf show " + quoted(dir.file("auto.xml"))).status, 0);
 }
 
 TEST(Cli, ConvertRefusesToOverwriteItsInput) {

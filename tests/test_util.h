@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -113,6 +114,25 @@ inline Volume edge_value_volume(VoxelType type, Dims dims = {5, 4, 3},
             p[1] = std::numeric_limits<T>::lowest();
         }
     });
+    v.update_value_range();
+    return v;
+}
+
+// Two nested spheres in a 64^3 uint8 volume: background 0, outer shell 100 (radius 26
+// voxels), core 200 (radius 13), edges smoothed by tanh over 1 voxel. Its material
+// boundaries lie at the values 50 and 150.
+inline Volume nested_spheres_volume() {
+    Volume v({64, 64, 64}, VoxelType::UInt8);
+    uint8_t* p = v.voxels<uint8_t>();
+    for (int k = 0; k < 64; ++k)
+        for (int j = 0; j < 64; ++j)
+            for (int i = 0; i < 64; ++i) {
+                const double r = std::sqrt((i - 31.5) * (i - 31.5) + (j - 31.5) * (j - 31.5) +
+                                           (k - 31.5) * (k - 31.5));
+                const double outer = 0.5 * (1 - std::tanh(r - 26));
+                const double inner = 0.5 * (1 - std::tanh(r - 13));
+                p[v.index(i, j, k)] = uint8_t(std::lround(100 * outer + 100 * inner));
+            }
     v.update_value_range();
     return v;
 }

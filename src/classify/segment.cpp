@@ -153,9 +153,14 @@ RgbaD SegmentIntegrator::integrate(const SegmentSample& f, const SegmentSample& 
                 }
             }
         } else {
-            // Extinction varies: panels of optical depth <= 1/16, midpoint rule on each.
-            const Material mid = item_material(*item, density_at(um), gradient_at(um), sx_);
-            const int panels = std::clamp(int(std::ceil(16.0 * mid.tau * piece)) + 8, 8, 4096);
+            // Extinction varies: midpoint rule on panels, as many as the variation of the
+            // optical depth over the piece asks for (a piece of constant extinction is
+            // exact with any count; a steep ramp gets up to 512).
+            const double tau0 = item_material(*item, density_at(u0), gradient_at(u0), sx_).tau;
+            const double tau1 = item_material(*item, density_at(u1), gradient_at(u1), sx_).tau;
+            const double taum = item_material(*item, density_at(um), gradient_at(um), sx_).tau;
+            const double variation = (std::fabs(tau1 - tau0) + std::fabs(tau0 + tau1 - 2 * taum)) * piece;
+            const int panels = std::clamp(int(std::ceil(16.0 * variation)) + 4, 4, 512);
             const double len = piece / panels;
             for (int p = 0; p < panels; ++p) {
                 const double u = u0 + (u1 - u0) * (p + 0.5) / panels;
@@ -163,6 +168,7 @@ RgbaD SegmentIntegrator::integrate(const SegmentSample& f, const SegmentSample& 
                 const double att = std::exp(-depth);
                 add_source(m, lighting_at(f, b, u, L), att * segment_emission_weight(m.tau, len), local);
                 depth += double(m.tau) * len;
+                if (depth > 30) break;  // transmittance below 1e-13: the rest cannot show
             }
         }
         for (int k = 0; k < 3; ++k) color[k] += transmittance * local[k];

@@ -1,0 +1,154 @@
+// Ray casters: run time against error (issue 4's speed and accuracy targets).
+//
+//   build/bench_render [--size N] [--views V] [--runs R] [--out DIR] [--sample FILE]
+//
+// Case 1, Marschner-Lobb 128^3 (uint8): ramp opacity 0 below 112/255, 1 above 144/255 per
+// voxel length, white, Phong ka 0.2 kd 0.7 ks 0.3 n 20, headlight, two-sided; N x N
+// orthographic (default 512), image height 1.5 x the volume extent; V views around Y at
+// elevation 20 degrees (default 8). Error: PSNR against `reference --analytic ml` (the
+// continuous function) on the first view. Case 2, the bundled sample with its automatic
+// TF against the grid reference.
+// For raycast-1/2/preint x step (1, 0.5, 0.25) x skipping on/off x threads 1/2: the median
+// over R runs (default 3) of the mean frame time over the views, PSNR, and samples per
+// second per core. Writes DIR/render.md and DIR/render.csv (default out/bench-render).
+#include <tbb/global_control.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "classify/suggest.h"
+#include "classify/tf_xml.h"
+#include "core/generators.h"
+#include "core/io/io_util.h"
+#include "core/metrics.h"
+#include "core/progress.h"
+#include "core/volume_io.h"
+#include "cpu/registry.h"
+
+using namespace vvis;
+
+namespace {
+
+const char* kRampTf = R"(<vvis-transfer-function version="1">
+  <curve description="ML ramp">
+    <point density="0.4392156862745098" r="1" g="1" b="1" opacity="0"/>
+    <point density="0.5647058823529412" r="1" g="1" b="1" opacity="1"/>
+    <point density="1" r="1" g="1" b="1" opacity="1"/>
+    <shading ambient="0.2" diffuse="0.7" specular="0.3" exponent="20"/>
+  </curve>
+</vvis-transfer-function>)";
+
+struct Case {
+    std::string name;
+    const Scene* scene;
+    Image reference;  // first view
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    int size = 512, views = 8, runs = 3;
+    std::string out = "out/bench-render", sample = std::string(VVIS_SOURCE_DIR) + "/data/brainsmall.dat";
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        const bool v = i + 1 < argc;
+        if (a == "--size" && v) size = std::atoi(argv[++i]);
+        else if (a == "--views" && v) views = std::atoi(argv[++i]);
+        else if (a == "--runs" && v) runs = std::atoi(argv[++i]);
+        else if (a == "--out" && v) out = argv[++i];
+        else if (a == "--sample" && v) sample = argv[++i];
+        else {
+            std::fprintf(stderr, "usage: %s [--size N] [--views V] [--runs R] [--out DIR] [--sample FILE]\n", argv[0]);
+            return 2;
+        }
+    }
+    if (size < 8 || views < 1 || runs < 1) return 2;
+    if (std::system(("mkdir -p '" + out + "'").c_str()) != 0) return 1;
+    set_progress_enabled(false);
+    register_cpu_renderers();
+    const Volume ml = make_marschner_lobb(128);
+    const Scene ml_scene = prepare_scene(ml, parse_transfer_function(kRampTf, "ramp"));
+    const Volume brain = read_volume(sample);
+    const Scene brain_scene = prepare_scene(brain, automatic_transfer_function(brain));
+
+    const auto view_at = [&](int k) {
+        View v;
+        v.width = v.height = size;
+        v.azimuth = 360.0 * k / views;
+        v.elevation = 20;
+        return v;
+    };
+    std::vector<Case> cases;
+    {
+        std::fprintf(stderr, "bench_render: analytic ML reference %dx%d (slow) ...\n", size, size);
+        RenderSettings s;
+        s.analytic = "ml";
+        cases.push_back({"marschner-lobb 128^3", &ml_scene,
+                         create_renderer("reference")->render(ml_scene, view_at(0), s, nullptr)});
+        std::fprintf(stderr, "bench_render: sample reference ...\n");
+        cases.push_back({"bundled sample", &brain_scene,
+                         create_renderer("reference")->render(brain_scene, view_at(0), RenderSettings{}, nullptr)});
+        write_image(cases[0].reference, io::join_path(out, "ml-reference.png"));
+        write_image(cases[1].reference, io::join_path(out, "sample-reference.png"));
+    }
+    std::string md = "| case | renderer | step | skipping | threads | median ms/frame | PSNR dB | samples/s/core |\n"
+                     "|---|---|---|---|---|---|---|---|\n";
+    std::string csv = "case,renderer,step,skipping,threads,median_ms_per_frame,psnr_db,samples_per_s_per_core\n";
+    const char* renderers[] = {"raycast-1", "raycast-2", "raycast-preint"};
+    int done = 0, total = int(cases.size()) * 3 * 3 * 2 * 2;
+    for (const Case& c : cases) {
+        for (const char* name : renderers) {
+            std::unique_ptr<Renderer> r = create_renderer(name);
+            for (double step : {1.0, 0.5, 0.25}) {
+                for (bool skipping : {true, false}) {
+                    for (int threads : {1, 2}) {
+                        std::fprintf(stderr, "bench_render: [%d/%d] %s %s step %g %s %d thread(s)\n", ++done, total,
+                                     c.name.c_str(), name, step, skipping ? "skip" : "noskip", threads);
+                        tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
+                        RenderSettings s;
+                        s.step = step;
+                        s.empty_space_skipping = skipping;
+                        std::vector<double> per_run;
+                        int64_t samples = 0;
+                        double error = 0;
+                        for (int run = 0; run < runs; ++run) {
+                            // Slow configurations (over 5 s a run) are measured once.
+                            if (run == 1 && per_run[0] * views > 5000) break;
+                            double ms = 0;
+                            samples = 0;
+                            for (int k = 0; k < views; ++k) {
+                                RenderStats st;
+                                const Image img = r->render(*c.scene, view_at(k), s, &st);
+                                ms += st.total_ms;
+                                samples += st.samples;
+                                if (k == 0 && run == 0) error = psnr(img, c.reference);
+                            }
+                            per_run.push_back(ms / views);
+                        }
+                        std::sort(per_run.begin(), per_run.end());
+                        const double med = per_run[per_run.size() / 2];
+                        const double rate = double(samples) / views / (med / 1000.0) / threads;
+                        char line[400];
+                        std::snprintf(line, sizeof line, "| %s | %s | %g | %s | %d | %.1f | %.2f | %.3g |\n",
+                                      c.name.c_str(), name, step, skipping ? "on" : "off", threads, med, error, rate);
+                        md += line;
+                        std::printf("%s", line);
+                        std::fflush(stdout);
+                        std::snprintf(line, sizeof line, "%s,%s,%g,%d,%d,%.3f,%.3f,%.4g\n", c.name.c_str(), name,
+                                      step, skipping, threads, med, error, rate);
+                        csv += line;
+                    }
+                }
+            }
+        }
+    }
+    const std::string md_path = io::join_path(out, "render.md"), csv_path = io::join_path(out, "render.csv");
+    io::write_file_atomic(md_path, [&](std::FILE* f) { io::write_bytes(f, md.data(), md.size(), md_path); });
+    io::write_file_atomic(csv_path, [&](std::FILE* f) { io::write_bytes(f, csv.data(), csv.size(), csv_path); });
+    std::printf("\n%dx%d, %d views at elevation 20, median of %d runs\n\n%s", size, size, views, runs, md.c_str());
+    return 0;
+}
