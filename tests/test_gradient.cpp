@@ -77,16 +77,16 @@ TEST(Gradient, EachAxisSeparatelyUInt8) {
 
 TEST(Gradient, QuadraticShowsCentralAndOneSidedDifferences) {
     // value = i^2: central differences are exact for a parabola (2 i / s in voxel steps),
-    // the borders use one-sided differences: (1 - 0) / s and (81 - 64) / s.
+    // and so are the second-order one-sided ones at the borders: 0 and 18 / s.
     Volume vol({10, 1, 1}, VoxelType::UInt8, {0.5, 1, 1});
     for (int i = 0; i < 10; ++i) vol.voxels<uint8_t>()[i] = uint8_t(i * i);
     vol.update_value_range();
     const GradientField g = compute_gradients(vol);
     const double s = 0.5, unit = 1.0 / 255.0;
-    expect_close(g.at(0, 0, 0).x, 1 * unit / s);
+    expect_close(g.at(0, 0, 0).x, 0.0);
     for (int i = 1; i < 9; ++i) expect_close(g.at(i, 0, 0).x, 2.0 * i * unit / s);
-    expect_close(g.at(9, 0, 0).x, 17 * unit / s);
-    expect_close(g.max_length, 17 * unit / s);
+    expect_close(g.at(9, 0, 0).x, 18 * unit / s);
+    expect_close(g.max_length, 18 * unit / s);
     EXPECT_EQ(g.at(4, 0, 0).y, 0.0f);  // single voxel along y and z: derivative 0
     EXPECT_EQ(g.at(4, 0, 0).z, 0.0f);
 }
@@ -134,9 +134,10 @@ TEST(Gradient, NaNVoxelsCountAsDensityZero) {
     p[0] = 1, p[1] = nan, p[2] = 3;  // densities 0, 0 (NaN), 1
     vol.update_value_range();
     const GradientField g = compute_gradients(vol);
-    expect_close(g.at(0, 0, 0).x, 0.0);
+    // Second-order one-sided at the borders: (-3*0 + 4*0 - 1)/2 and (3*1 - 4*0 + 0)/2.
+    expect_close(g.at(0, 0, 0).x, -0.5);
     expect_close(g.at(1, 0, 0).x, 0.5);
-    expect_close(g.at(2, 0, 0).x, 1.0);
+    expect_close(g.at(2, 0, 0).x, 1.5);
 
     // Scattered NaN in a larger field: every component finite.
     Volume big = make_marschner_lobb(16, VoxelType::Float32);

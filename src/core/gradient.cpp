@@ -13,21 +13,23 @@ namespace vvis {
 
 namespace {
 
-// Neighbour indices along one axis and the distance between them in world units; distance
-// 0 (a single voxel on this axis) means the derivative is 0.
+// The derivative along one axis as w1 (f(i1) - f(i0)) + w2 (f(i2) - f(i0)) (weights
+// include 1/spacing; differences first, so a constant field gives exactly 0): central differences inside; at the borders the second-order one-sided
+// formula (-3 f0 + 4 f1 - f2) / 2h, exact for parabolas like the central one, so the
+// border normals are as accurate as the interior ones; first order on an axis of two
+// voxels, 0 on an axis of one.
 struct Stencil {
-    int64_t minus, plus;
-    double distance;
+    int64_t i0 = 0, i1 = 0, i2 = 0;
+    double w1 = 0, w2 = 0;
 };
 
 inline Stencil stencil(int64_t i, int64_t n, double spacing) {
-    const int64_t minus = i > 0 ? i - 1 : i;
-    const int64_t plus = i + 1 < n ? i + 1 : i;
-    return {minus, plus, double(plus - minus) * spacing};
-}
-
-inline double derivative(double d_plus, double d_minus, double distance) {
-    return distance > 0 ? (d_plus - d_minus) / distance : 0.0;
+    const double h = spacing;
+    if (n == 1) return {};
+    if (n == 2) return {0, 1, 0, 1 / h, 0};
+    if (i == 0) return {0, 1, 2, 2 / h, -0.5 / h};
+    if (i == n - 1) return {n - 1, n - 2, n - 3, -2 / h, 0.5 / h};
+    return {i - 1, i + 1, i - 1, 0.5 / h, 0};
 }
 
 template <class T>
@@ -47,12 +49,14 @@ float gradient_slab(const T* voxels, const Volume& vol, int64_t k0, int64_t k1,
             const size_t row = vol.index(0, j, k);
             for (int64_t i = 0; i < n.x; ++i) {
                 const Stencil sx = stencil(i, n.x, s.x);
-                const double gx =
-                    derivative(density(sx.plus, j, k), density(sx.minus, j, k), sx.distance);
-                const double gy =
-                    derivative(density(i, sy.plus, k), density(i, sy.minus, k), sy.distance);
-                const double gz =
-                    derivative(density(i, j, sz.plus), density(i, j, sz.minus), sz.distance);
+                const double fx = density(sx.i0, j, k), fy = density(i, sy.i0, k),
+                             fz = density(i, j, sz.i0);
+                const double gx = sx.w1 * (density(sx.i1, j, k) - fx) +
+                                  (sx.w2 != 0 ? sx.w2 * (density(sx.i2, j, k) - fx) : 0.0);
+                const double gy = sy.w1 * (density(i, sy.i1, k) - fy) +
+                                  (sy.w2 != 0 ? sy.w2 * (density(i, sy.i2, k) - fy) : 0.0);
+                const double gz = sz.w1 * (density(i, j, sz.i1) - fz) +
+                                  (sz.w2 != 0 ? sz.w2 * (density(i, j, sz.i2) - fz) : 0.0);
                 const float len = float(std::sqrt(gx * gx + gy * gy + gz * gz));
                 out.gradient[row + size_t(i)] = {float(gx), float(gy), float(gz)};
                 out.length[row + size_t(i)] = len;
