@@ -5,7 +5,7 @@
 // Case 1, Marschner-Lobb 128^3 (uint8): ramp opacity 0 below 112/255, 1 above 144/255 per
 // voxel length, white, Phong ka 0.2 kd 0.7 ks 0.3 n 20, headlight, two-sided; N x N
 // orthographic (default 512), image height 1.5 x the volume extent; V views around Y at
-// elevation 20 degrees (default 8). Error: PSNR against `reference --analytic ml` (the
+// elevation 0 (default 8). Error: PSNR against `reference --analytic ml` (the
 // continuous function) on the first view. Case 2, the bundled sample with its automatic
 // TF against the grid reference.
 // For raycast-1/2/preint x step (1, 0.5, 0.25) x skipping on/off x threads 1/2: the median
@@ -79,7 +79,7 @@ int main(int argc, char** argv) {
         View v;
         v.width = v.height = size;
         v.azimuth = 360.0 * k / views;
-        v.elevation = 20;
+        v.elevation = 0;  // the setting: 8 views around Y
         return v;
     };
     std::vector<Case> cases;
@@ -149,6 +149,6 @@ int main(int argc, char** argv) {
     const std::string md_path = io::join_path(out, "render.md"), csv_path = io::join_path(out, "render.csv");
     io::write_file_atomic(md_path, [&](std::FILE* f) { io::write_bytes(f, md.data(), md.size(), md_path); });
     io::write_file_atomic(csv_path, [&](std::FILE* f) { io::write_bytes(f, csv.data(), csv.size(), csv_path); });
-    std::printf("\n%dx%d, %d views at elevation 20, median of %d runs\n\n%s", size, size, views, runs, md.c_str());
+    std::printf("\n%dx%d, %d views around Y, median of %d runs\n\n%s", size, size, views, runs, md.c_str());
     return 0;
 }
