@@ -81,6 +81,15 @@ if(VVIS_BUILD_TESTS)
   add_dependencies(vvis_tests vvis)
   include(GoogleTest)
   gtest_discover_tests(vvis_tests WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_TIMEOUT 60)
+
+  # The stability suite (ctest -L stress): seeded, bounded to a few minutes.
+  file(GLOB VVIS_STRESS_SOURCES CONFIGURE_DEPENDS tests/stress/*.cpp)
+  if(VVIS_STRESS_SOURCES AND VVIS_HAVE_CPU)
+    add_executable(vvis_stress_tests ${VVIS_STRESS_SOURCES})
+    target_include_directories(vvis_stress_tests PRIVATE tests)
+    target_link_libraries(vvis_stress_tests PRIVATE vvis_cpu GTest::gtest GTest::gtest_main)
+    gtest_discover_tests(vvis_stress_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS stress)
+  endif()
 endif()
 
 if(VVIS_BUILD_BENCH)

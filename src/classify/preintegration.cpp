@@ -134,6 +134,7 @@ PreIntegrated integrate_segment_profile(const DensityProfile& p, double front, d
                 add_components(acc.c, w * atten, p.specular[size_t(kk)], p.specular[size_t(kk + 1)], f, 6);
             }
             depth += 0.5 * (ta + tz) * len;
+            if (depth > 40) break;  // transmittance below 4e-18
         }
         x = x_end;
         if (depth > 40) break;  // transmittance below 4e-18
@@ -213,6 +214,10 @@ static void interval_integral(const DensityProfile& p, int a, bool forward, doub
                 add_components(c, w * atten, *comps[k][0], *comps[k][1], f, 3 * k);
         }
         depth += 0.5 * (ta + tz) * len;
+        if (depth > 40 && q + 1 < panels) {  // transmittance below 4e-18: the rest is dark
+            depth = od;                         // the interval's own optical depth is exact
+            break;
+        }
     }
     *depth_out = depth;
 }
@@ -226,10 +231,11 @@ static void interval_integral(const DensityProfile& p, int a, bool forward, doub
 static void build_attenuated_colors(const DensityProfile& p, double delta,
                              std::vector<std::array<Rgb, 3>>& colors) {
     const int n = int(p.tau.size());
+    // The sweep's subtractions can leave -1e-18 where the colour is 0: clamp at 0.
     const auto store = [&](int i, int j, const double* c) {
-        colors[size_t(i) * size_t(n) + size_t(j)] = {Rgb{float(c[0]), float(c[1]), float(c[2])},
-                                                     Rgb{float(c[3]), float(c[4]), float(c[5])},
-                                                     Rgb{float(c[6]), float(c[7]), float(c[8])}};
+        const auto f = [c](int k) { return float(std::max(0.0, c[k])); };
+        colors[size_t(i) * size_t(n) + size_t(j)] = {Rgb{f(0), f(1), f(2)}, Rgb{f(3), f(4), f(5)},
+                                                     Rgb{f(6), f(7), f(8)}};
     };
     for (int i = 0; i < n; ++i) {
         const PreIntegrated e = constant_segment(p, i, delta);

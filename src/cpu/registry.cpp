@@ -7,6 +7,7 @@
 #include "cpu/composite.h"
 #include "cpu/projection.h"
 #include "cpu/reference.h"
+#include "cpu/shearwarp.h"
 
 namespace vvis {
 
@@ -53,6 +54,9 @@ void register_cpu_renderers() {
                        projection(P::Mode::Iso)});
     register_renderer({"reference", "exact segment integration at step <= 1/64 in double: the yardstick",
                        "cpu", [] { return std::unique_ptr<Renderer>(new ReferenceRenderer()); }});
+    register_renderer({"shearwarp", "shear-warp (Lacroute & Levoy 1994): run-length encoded slices, "
+                                    "bilinear, early termination, warp", "cpu",
+                       [] { return std::unique_ptr<Renderer>(new ShearWarpRenderer()); }});
 }
 
 const std::vector<RendererInfo>& registered_renderers() { return entries(); }

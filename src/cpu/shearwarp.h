@@ -1,0 +1,91 @@
+// shearwarp: Lacroute & Levoy (1994), "Fast Volume Rendering Using a Shear-Warp
+// Factorization of the Viewing Transformation", on oneTBB threads (vvis manual 6.3, made
+// sharper). Orthographic views only (a perspective View is an InputError).
+//
+//  1. Factor the view: principal axis c = argmax |d_a / s_a| of the viewing direction in
+//     voxel units (ties go to the lower axis index, so a diagonal view has shears of
+//     exactly +-1 and still covers every intermediate pixel); slice w along c is sheared
+//     by (s_u, s_v) = (d_u, d_v) / d_c voxels per slice onto the intermediate image.
+//  2. Run-length encoding per principal axis (shearwarp_rle.h), built from classify's
+//     MaterialTable: runs of samples whose material is transparent are skipped entirely.
+//     Linear (default): runs of in-slice bilinear cells whose material range is visible;
+//     nearest (the legacy vvis mode, --interp nearest): runs of visible voxels. Built only
+//     for the axis the view needs, cached until the classification or volume changes.
+//  3. Composite slices front to back into the intermediate image, post-classified: the
+//     density and gradient are interpolated bilinearly inside the slice (= trilinear at
+//     the slice plane), classified through the MaterialTable and shaded with shade(), so
+//     every sample is a raycast-1 sample at sample distance delta = s_c / |d_c|
+//     (alpha = 1 - exp(-tau delta), optics.h). Opaque intermediate pixels are skipped by
+//     path-compressed links per scanline (early termination).
+//  4. Warp the intermediate image to the final image (make_camera: pixel for pixel the
+//     ray casters' view) with bilinear filtering.
+// Parallel over intermediate scanlines; each scanline is computed on its own, so the
+// image does not depend on the thread count.
+//
+// RenderStats: setup_ms = RLE build (0 when cached) + per-view tables, render_ms =
+// composite + warp, samples = voxel samples composited, rays = voxels in the volume (so
+// samples / rays is the fraction of voxels processed, vvis manual 6.3),
+// rays_terminated = intermediate pixels that reached the termination threshold,
+// bricks_skipped = samples skipped by the run-length encoding (transparent runs).
+// last_frame() gives the same and the per-phase times.
+#pragma once
+
+#include <memory>
+#include <mutex>
+
+#include "cpu/renderer.h"
+
+namespace vvis {
+
+struct ShearWarpOptions {
+    // VolPack's minimum voxel opacity: materials whose opacity over one X spacing is below
+    // this count as transparent (skipped and not composited). 0 = exact.
+    double min_opacity = 0;
+    // Intermediate-image pixels per voxel in each in-slice direction (1 = the classic
+    // algorithm; 2 samples each slice on a grid twice as fine: sharper, ~4x the work).
+    int intermediate_scale = 1;
+};
+
+struct ShearWarpFrame {
+    int axis = 2;  // principal axis of the last frame
+    int intermediate_width = 0, intermediate_height = 0;
+    bool rle_built = false;  // built this frame (not from the cache)
+    double rle_build_ms = 0, composite_ms = 0, warp_ms = 0;
+    int64_t voxels = 0;   // in the volume
+    int64_t samples = 0;  // composited
+    int64_t encoded = 0;  // samples in runs (cells or voxels)
+    double fraction_processed() const {
+        return voxels > 0 ? double(samples) / double(voxels) : 0.0;
+    }
+};
+
+struct ShearWarpEncoding;  // shearwarp_rle.h
+
+class ShearWarpRenderer : public Renderer {
+  public:
+    explicit ShearWarpRenderer(ShearWarpOptions options = {});
+    ~ShearWarpRenderer() override;
+    std::string name() const override { return "shearwarp"; }
+    Image render(const Scene& scene, const View& view, const RenderSettings& settings,
+                 RenderStats* stats) override;
+
+    const ShearWarpOptions& options() const { return options_; }
+    void set_options(const ShearWarpOptions& options);  // drops the cache when needed
+    const ShearWarpFrame& last_frame() const { return last_; }
+    // The encoding for (axis, nearest or linear), built if needed: for tests and benches.
+    std::shared_ptr<const ShearWarpEncoding> encoding(const Scene& scene, int axis, bool linear,
+                                                      bool* built = nullptr);
+
+  private:
+    ShearWarpOptions options_;
+    ShearWarpFrame last_;
+    std::mutex mutex_;
+    // Cache: key (classification, volume, gradients) and one slot per axis x mode.
+    const void* cache_classification_ = nullptr;
+    const void* cache_volume_ = nullptr;
+    const void* cache_gradients_ = nullptr;
+    std::weak_ptr<const Classification> cache_owner_;
+    std::shared_ptr<const ShearWarpEncoding> cache_[3][2];
+};
+
+}  // namespace vvis

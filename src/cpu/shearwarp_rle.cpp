@@ -1,0 +1,195 @@
+// Building the shear-warp run-length encodings (shearwarp_rle.h).
+#include "cpu/shearwarp_rle.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+
+#include "classify/optics.h"
+
+namespace vvis {
+
+SwRelevance::SwRelevance(const MaterialTable& table, double sx, double min_opacity)
+    : nd_(table.density_bins()), ng_(table.gradient_bins()) {
+    cell_.assign(size_t(nd_) * size_t(ng_), 0);
+    sat_.assign(size_t(nd_ + 1) * size_t(ng_ + 1), 0);
+    for (int g = 0; g < ng_; ++g) {
+        for (int d = 0; d < nd_; ++d) {
+            const Material& m = table.at_bins(d, g);
+            bool keep = !m.transparent();
+            if (keep && min_opacity > 0) keep = segment_alpha(m.tau, sx) >= min_opacity;
+            cell_[size_t(g) * size_t(nd_) + size_t(d)] = keep;
+        }
+    }
+    const size_t stride = size_t(nd_ + 1);
+    for (int g = 0; g < ng_; ++g)
+        for (int d = 0; d < nd_; ++d)
+            sat_[size_t(g + 1) * stride + size_t(d + 1)] =
+                int32_t(cell_[size_t(g) * size_t(nd_) + size_t(d)]) +
+                sat_[size_t(g) * stride + size_t(d + 1)] +
+                sat_[size_t(g + 1) * stride + size_t(d)] - sat_[size_t(g) * stride + size_t(d)];
+}
+
+bool SwRelevance::any(int d0, int d1, int g0, int g1) const {
+    const size_t stride = size_t(nd_ + 1);
+    const auto at = [&](int d, int g) { return sat_[size_t(g) * stride + size_t(d)]; };
+    return at(d1 + 1, g1 + 1) - at(d0, g1 + 1) - at(d1 + 1, g0) + at(d0, g0) > 0;
+}
+
+size_t ShearWarpEncoding::byte_count() const {
+    size_t n = 0;
+    for (const SwSlice& s : slices)
+        n += s.row_begin.size() * sizeof(int32_t) + s.runs.size() * sizeof(SwRun) +
+             s.data.size() * sizeof(SwSample);
+    return n;
+}
+
+namespace {
+
+// One slice's samples on the padded (nu+1) x (nv+1) grid with their material-table bins.
+struct Plane {
+    std::vector<SwSample> samples;
+    std::vector<uint16_t> density_bin, gradient_bin;
+};
+
+template <class T>
+void gather_plane(const Volume& volume, const GradientField* gradients, const MaterialTable& table,
+                  const ShearWarpEncoding& e, const T* voxels, int64_t w, Plane* plane) {
+    const Dims d = volume.dims();
+    const int64_t stride[3] = {1, d.x, d.x * d.y};
+    const double scale = volume.density_scale(), offset = volume.density_offset();
+    const double inv_gmax =
+        gradients && gradients->max_length > 0 ? 1.0 / gradients->max_length : 0.0;
+    const size_t row = size_t(e.nu + 1);
+    plane->samples.resize(row * size_t(e.nv + 1));
+    plane->density_bin.resize(plane->samples.size());
+    plane->gradient_bin.resize(plane->samples.size());
+    for (int64_t v = 0; v <= e.nv; ++v) {
+        const int64_t vc = std::min<int64_t>(v, e.nv - 1);
+        for (int64_t u = 0; u <= e.nu; ++u) {
+            const int64_t uc = std::min<int64_t>(u, e.nu - 1);
+            const size_t idx =
+                size_t(w * stride[e.axis] + uc * stride[e.axis_u] + vc * stride[e.axis_v]);
+            const size_t at = size_t(v) * row + size_t(u);
+            SwSample& s = plane->samples[at];
+            const double density = density_of(voxels[idx], scale, offset);
+            s.density = uint16_t(std::lround(density * 65535.0));
+            s.g[0] = s.g[1] = s.g[2] = 0;
+            float length = 0;
+            if (e.gradients) {
+                const float3& g = gradients->gradient[idx];
+                const double q[3] = {g.x * inv_gmax * 32767.0, g.y * inv_gmax * 32767.0,
+                                     g.z * inv_gmax * 32767.0};
+                for (int a = 0; a < 3; ++a)
+                    s.g[a] = int16_t(std::lround(std::clamp(q[a], -32767.0, 32767.0)));
+                const float gx = s.g[0], gy = s.g[1], gz = s.g[2];
+                length = std::sqrt(gx * gx + gy * gy + gz * gz) * (1.0f / 32767.0f);
+            }
+            plane->density_bin[at] =
+                uint16_t(table.density_bin(float(s.density) * (1.0f / 65535.0f)));
+            plane->gradient_bin[at] = uint16_t(table.gradient_bin(length));
+        }
+    }
+}
+
+void encode_slice(const ShearWarpEncoding& e, const SwRelevance& relevance, bool by_gradient,
+                  const Plane& p, SwSlice* slice) {
+    const size_t row = size_t(e.nu + 1);
+    // linear: cell rows 0..nv-1 and cells 0..nu-1 (the last ones reach into the padding,
+    // used only where the sample sits exactly on the border voxel).
+    const int rows = e.nv, cols = e.nu;
+    slice->row_begin.assign(size_t(rows) + 1, 0);
+    std::vector<uint8_t> keep(static_cast<size_t>(cols), 0);
+    for (int v = 0; v < rows; ++v) {
+        const size_t r0 = size_t(v) * row, r1 = r0 + row;
+        for (int u = 0; u < cols; ++u) {
+            if (e.linear) {
+                const size_t c[4] = {r0 + size_t(u), r0 + size_t(u) + 1, r1 + size_t(u),
+                                     r1 + size_t(u) + 1};
+                int d0 = p.density_bin[c[0]], d1 = d0, g1 = p.gradient_bin[c[0]];
+                for (int k = 1; k < 4; ++k) {
+                    d0 = std::min<int>(d0, p.density_bin[c[k]]);
+                    d1 = std::max<int>(d1, p.density_bin[c[k]]);
+                    g1 = std::max<int>(g1, p.gradient_bin[c[k]]);
+                }
+                // The interpolated gradient can be shorter than every corner's: bins from 0.
+                keep[size_t(u)] = relevance.any(d0, d1, 0, by_gradient ? g1 : 0);
+            } else {
+                const size_t c = r0 + size_t(u);
+                keep[size_t(u)] =
+                    relevance.relevant(p.density_bin[c], by_gradient ? p.gradient_bin[c] : 0);
+            }
+        }
+        for (int u = 0; u < cols;) {
+            if (!keep[size_t(u)]) {
+                ++u;
+                continue;
+            }
+            int end = u;
+            while (end < cols && keep[size_t(end)]) ++end;
+            SwRun run;
+            run.start = u;
+            run.length = end - u;
+            run.data = int64_t(slice->data.size());
+            if (e.linear) {
+                slice->data.insert(slice->data.end(), p.samples.begin() + int64_t(r0) + u,
+                                   p.samples.begin() + int64_t(r0) + end + 1);
+                slice->data.insert(slice->data.end(), p.samples.begin() + int64_t(r1) + u,
+                                   p.samples.begin() + int64_t(r1) + end + 1);
+            } else {
+                slice->data.insert(slice->data.end(), p.samples.begin() + int64_t(r0) + u,
+                                   p.samples.begin() + int64_t(r0) + end);
+            }
+            slice->runs.push_back(run);
+            u = end;
+        }
+        slice->row_begin[size_t(v) + 1] = int32_t(slice->runs.size());
+    }
+}
+
+}  // namespace
+
+ShearWarpEncoding build_shearwarp_encoding(const Scene& scene, int axis, bool linear,
+                                           double min_opacity) {
+    const auto start = std::chrono::steady_clock::now();
+    const Volume& volume = *scene.volume;
+    const MaterialTable& table = scene.classification->materials();
+    ShearWarpEncoding e;
+    e.axis = axis;
+    shearwarp_slice_axes(axis, &e.axis_u, &e.axis_v);
+    const int64_t n[3] = {volume.dims().x, volume.dims().y, volume.dims().z};
+    e.nu = int(n[e.axis_u]);
+    e.nv = int(n[e.axis_v]);
+    e.nw = int(n[axis]);
+    e.linear = linear;
+    e.gradients = scene.gradients != nullptr && !scene.gradients->empty();
+    e.slices.resize(size_t(e.nw));
+    const SwRelevance relevance(table, volume.spacing().x, min_opacity);
+    const bool by_gradient = table.gradient_bins() > 1;
+    std::atomic<int64_t> encoded{0};
+    visit_voxels(volume, [&](const auto* voxels) {
+        tbb::parallel_for(tbb::blocked_range<int>(0, e.nw), [&](const tbb::blocked_range<int>& r) {
+            Plane plane;
+            int64_t count = 0;
+            for (int w = r.begin(); w != r.end(); ++w) {
+                gather_plane(volume, scene.gradients.get(), table, e, voxels, w, &plane);
+                SwSlice& slice = e.slices[size_t(w)];
+                encode_slice(e, relevance, by_gradient, plane, &slice);
+                slice.runs.shrink_to_fit();
+                slice.data.shrink_to_fit();
+                for (const SwRun& run : slice.runs) count += run.length;
+            }
+            encoded += count;
+        });
+    });
+    e.encoded = encoded;
+    e.build_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    return e;
+}
+
+}  // namespace vvis

@@ -1,0 +1,81 @@
+// The run-length-encoded classified volume of the shear-warp renderer, one per principal
+// axis and reconstruction (shearwarp.h). Slice w along axis c holds rows along v, each a
+// list of runs along u of samples that classify calls possibly visible; only the samples
+// of the runs are stored, contiguously in run order, so compositing streams them.
+//
+//   linear:  a sample is the in-slice bilinear cell (u0, v0) with corners (u0..u0+1,
+//            v0..v0+1) (the grid is padded by one clamped voxel at the far borders). The
+//            cell is kept iff some material-table cell in its density-bin range x
+//            gradient-bin range [0, max corner] is relevant: every density and gradient
+//            length interpolated inside the cell falls in those bins, so a dropped cell can
+//            never produce opacity or emission (exact, not merely conservative per bin).
+//            A run [a, a+len) stores row v0 samples a..a+len, then row v0+1 samples a..a+len.
+//   nearest: a sample is the voxel; kept iff its own material is relevant. A run stores
+//            its len voxels.
+// Relevant material: not transparent, and, with min_opacity > 0, opacity over one X
+// spacing >= min_opacity.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "cpu/renderer.h"
+
+namespace vvis {
+
+struct SwSample {
+    uint16_t density;  // round(density * 65535)
+    int16_t g[3];      // world gradient / max gradient length * 32767
+};
+
+struct SwRun {
+    int32_t start = 0, length = 0;
+    int64_t data = 0;  // first sample in the slice's data
+};
+
+struct SwSlice {
+    std::vector<int32_t> row_begin;  // runs of row r: runs[row_begin[r] .. row_begin[r+1])
+    std::vector<SwRun> runs;
+    std::vector<SwSample> data;
+};
+
+// Relevance of the material-table cells as a summed-area table over (density bin x
+// gradient bin), for range queries.
+class SwRelevance {
+  public:
+    SwRelevance(const MaterialTable& table, double sx, double min_opacity);
+    bool relevant(int density_bin, int gradient_bin) const {
+        return cell_[size_t(gradient_bin) * size_t(nd_) + size_t(density_bin)] != 0;
+    }
+    // Any relevant cell in [d0, d1] x [g0, g1] (bins, inclusive)?
+    bool any(int d0, int d1, int g0, int g1) const;
+
+  private:
+    int nd_, ng_;
+    std::vector<uint8_t> cell_;
+    std::vector<int32_t> sat_;  // (nd+1) x (ng+1)
+};
+
+struct ShearWarpEncoding {
+    int axis = 2, axis_u = 0, axis_v = 1;  // principal axis; in-slice axes (u fastest)
+    int nu = 0, nv = 0, nw = 0;            // voxels along u, v, w
+    bool linear = true;
+    bool gradients = false;       // g[] filled in
+    std::vector<SwSlice> slices;  // nw
+    int64_t encoded = 0;          // samples in runs
+    double build_ms = 0;
+    size_t byte_count() const;
+};
+
+// Builds the encoding for one axis (parallel over slices; the result does not depend on
+// the thread count).
+ShearWarpEncoding build_shearwarp_encoding(const Scene& scene, int axis, bool linear,
+                                           double min_opacity);
+
+// The in-slice axes of a principal axis: x -> (y, z), y -> (x, z), z -> (x, y).
+inline void shearwarp_slice_axes(int axis, int* u, int* v) {
+    *u = axis == 0 ? 1 : 0;
+    *v = axis == 2 ? 1 : 2;
+}
+
+}  // namespace vvis

@@ -1,0 +1,250 @@
+// shearwarp against the reference at axis-aligned, oblique and exactly diagonal views (with
+// stated PSNR), the constant slab, thread invariance, caching, and the run-length encoding
+// skipping exactly the samples the classification calls invisible.
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "core/error.h"
+#include "core/generators.h"
+#include "core/metrics.h"
+#include "cpu/registry.h"
+#include "cpu/shearwarp.h"
+#include "cpu/shearwarp_rle.h"
+
+namespace vvis {
+namespace {
+
+TfItem box(double d0, double d1, Rgb emissive, double absorptivity, Rgb diffuse = {}) {
+    TfItem it;
+    BoxItem b;
+    b.density = {d0, d1};
+    b.gradient = {0, 1};
+    b.emissive = emissive;
+    b.diffuse = diffuse;
+    b.absorptivity = absorptivity;
+    it.shape = b;
+    return it;
+}
+
+TransferFunction ramp_tf(double opacity) {
+    TfItem it;
+    CurveItem c;
+    c.points = {
+        {0.44, {1, 1, 1}, 0.0}, {0.56, {1, 0.8f, 0.6f}, opacity}, {1.0, {1, 0.8f, 0.6f}, opacity}};
+    c.shading = {0.2, 0.7, 0.3, 20};
+    it.shape = c;
+    TransferFunction tf;
+    tf.items = {it};
+    return tf;
+}
+
+View view_at(double azimuth, double elevation, int size = 96) {
+    View v;
+    v.width = v.height = size;
+    v.azimuth = azimuth;
+    v.elevation = elevation;
+    return v;
+}
+
+Image reference(const Scene& scene, const View& view) {
+    register_cpu_renderers();
+    RenderSettings s;
+    s.step = 0.25;  // fine enough for a yardstick at these sizes
+    return create_renderer("reference")->render(scene, view, s, nullptr);
+}
+
+TEST(ShearWarp, ConstantSlabTransmitsExpMinusTauL) {
+    const Spacing sp{0.5, 0.5, 0.25};
+    Volume v = make_constant({9, 9, 17}, VoxelType::UInt8, 128, sp);
+    TransferFunction tf;
+    tf.items = {box(0.4, 0.6, {0.3f, 0.2f, 0.1f}, 0.7)};
+    const Scene scene = prepare_scene(v, tf);
+    const double tau = 0.7 / sp.x, L = 16 * sp.z;
+    const double alpha = 1 - std::exp(-tau * L);
+    RenderSettings s;
+    s.termination_threshold = 1;
+    View view = view_at(0, 0, 3);
+    view.zoom = 4;
+    ShearWarpRenderer r;
+    for (Interpolation interp : {Interpolation::Linear, Interpolation::Nearest}) {
+        s.interpolation = interp;
+        const Image img = r.render(scene, view, s, nullptr);
+        EXPECT_NEAR(img.pixel(1, 1)[3], alpha, 1e-5);
+        EXPECT_NEAR(img.pixel(1, 1)[0], 0.3 / sp.x * alpha / tau, 1e-5);
+    }
+}
+
+// The smooth test sphere with a lit ramp TF: PSNR against the reference (same grid, step
+// 1/4). Measured: 34.0 dB axis-aligned, 35.8-36.8 dB oblique (linear); nearest 36.7 dB.
+TEST(ShearWarp, MatchesTheReferenceAtAxisAlignedAndObliqueViews) {
+    const Volume v = make_test_sphere(40);
+    const Scene scene = prepare_scene(v, ramp_tf(0.5));
+    ShearWarpRenderer r;
+    RenderSettings s;
+    struct Case {
+        double azimuth, elevation, min_psnr;
+    };
+    for (const Case& c : {Case{0, 0, 32}, Case{90, 0, 32}, Case{0, 90, 32}, Case{30, 20, 34},
+                          Case{-130, -35, 34}}) {
+        const View view = view_at(c.azimuth, c.elevation);
+        const Image ref = reference(scene, view);
+        s.interpolation = Interpolation::Linear;
+        EXPECT_GT(psnr(r.render(scene, view, s, nullptr), ref), c.min_psnr)
+            << "azimuth " << c.azimuth << " elevation " << c.elevation;
+        s.interpolation = Interpolation::Nearest;
+        EXPECT_GT(psnr(r.render(scene, view, s, nullptr), ref), c.min_psnr - 4)
+            << "nearest, azimuth " << c.azimuth << " elevation " << c.elevation;
+    }
+}
+
+// Azimuth 45 (x and z tie) and azimuth 45, elevation 35.26 (all three tie). The image has no
+// holes (no empty pixel where the reference is mostly opaque) and matches the views a hair
+// to either side.
+TEST(ShearWarp, ExactDiagonalRendersWithoutGaps) {
+    const Volume v = make_test_sphere(32);
+    TransferFunction tf;
+    tf.items = {box(0.2, 1.0, {0.5f, 0.4f, 0.3f}, 0.3)};
+    const Scene scene = prepare_scene(v, tf);
+    ShearWarpRenderer r;
+    RenderSettings s;
+    const double diagonal = std::atan(1 / std::sqrt(2.0)) * 180 / 3.14159265358979323846;
+    for (double el : {0.0, diagonal}) {
+        const View view = view_at(45, el, 64);
+        const Image img = r.render(scene, view, s, nullptr);
+        const Image ref = reference(scene, view);
+        int holes = 0;
+        for (int y = 0; y < img.height; ++y)
+            for (int x = 0; x < img.width; ++x)
+                if (ref.pixel(x, y)[3] > 0.5f && img.pixel(x, y)[3] < 0.1f) ++holes;
+        EXPECT_EQ(holes, 0) << "elevation " << el;
+        // Measured 26.6 dB (46.2 dB without the hard TF edge at grazing rays).
+        EXPECT_GT(psnr(img, ref), 25) << "elevation " << el;
+        for (double d : {-1e-3, 1e-3}) {
+            const Image near = r.render(scene, view_at(45 + d, el + d, 64), s, nullptr);
+            EXPECT_GT(psnr(img, near), 30) << "elevation " << el << " offset " << d;
+        }
+    }
+}
+
+TEST(ShearWarp, ImagesDoNotDependOnTheThreadCount) {
+    const Volume v = make_marschner_lobb(32);
+    const Scene scene = prepare_scene(v, ramp_tf(0.3));
+    RenderSettings s;
+    for (Interpolation interp : {Interpolation::Linear, Interpolation::Nearest}) {
+        s.interpolation = interp;
+        for (const View& view : {view_at(33, 21, 80), view_at(200, -60, 80)}) {
+            Image one, two;
+            {
+                tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
+                ShearWarpRenderer r;
+                one = r.render(scene, view, s, nullptr);
+            }
+            {
+                tbb::global_control c(tbb::global_control::max_allowed_parallelism, 2);
+                ShearWarpRenderer r;
+                two = r.render(scene, view, s, nullptr);
+            }
+            EXPECT_EQ(
+                std::memcmp(one.rgba.data(), two.rgba.data(), one.rgba.size() * sizeof(float)), 0);
+        }
+    }
+}
+
+// Every sample the encoding drops is one the MaterialTable calls transparent; every kept
+// one could be visible: nearest per voxel, linear per cell over its bin range.
+TEST(ShearWarp, RunLengthEncodingSkipsExactlyTheInvisibleSamples) {
+    const Volume v = make_marschner_lobb(24);
+    TransferFunction tf;
+    tf.items = {box(0.3, 0.45, {0.2f, 0.2f, 0.2f}, 0.5), box(0.7, 0.8, {0.1f, 0.3f, 0.1f}, 0.0)};
+    const Scene scene = prepare_scene(v, tf);
+    const MaterialTable& table = scene.classification->materials();
+    ShearWarpRenderer r;
+    for (int axis = 0; axis < 3; ++axis) {
+        for (bool linear : {false, true}) {
+            const auto e = r.encoding(scene, axis, linear);
+            const int64_t stride[3] = {1, v.dims().x, v.dims().x * v.dims().y};
+            const auto bin = [&](int u, int vv, int w) {
+                u = std::min(u, e->nu - 1), vv = std::min(vv, e->nv - 1);
+                const size_t idx =
+                    size_t(w * stride[axis] + u * stride[e->axis_u] + vv * stride[e->axis_v]);
+                return table.density_bin(float(std::lround(v.density(idx) * 65535.0) / 65535.0));
+            };
+            int64_t kept = 0, wrong = 0;
+            for (int w = 0; w < e->nw; ++w) {
+                const SwSlice& sl = e->slices[size_t(w)];
+                for (int row = 0; row < e->nv; ++row) {
+                    std::vector<uint8_t> in_run(size_t(e->nu), 0);
+                    for (int k = sl.row_begin[size_t(row)]; k < sl.row_begin[size_t(row) + 1]; ++k)
+                        for (int u = sl.runs[size_t(k)].start;
+                             u < sl.runs[size_t(k)].start + sl.runs[size_t(k)].length; ++u)
+                            in_run[size_t(u)] = 1;
+                    for (int u = 0; u < e->nu; ++u) {
+                        bool visible = false;
+                        if (linear) {
+                            const int b[4] = {bin(u, row, w), bin(u + 1, row, w),
+                                              bin(u, row + 1, w), bin(u + 1, row + 1, w)};
+                            for (int d = *std::min_element(b, b + 4);
+                                 d <= *std::max_element(b, b + 4); ++d)
+                                visible = visible || !table.at_bins(d, 0).transparent();
+                        } else {
+                            visible = !table.at_bins(bin(u, row, w), 0).transparent();
+                        }
+                        kept += in_run[size_t(u)];
+                        wrong += in_run[size_t(u)] != uint8_t(visible);
+                    }
+                }
+            }
+            EXPECT_EQ(wrong, 0) << "axis " << axis << (linear ? " linear" : " nearest");
+            EXPECT_EQ(kept, e->encoded);
+            EXPECT_GT(kept, 0);
+            EXPECT_LT(kept, int64_t(e->nu) * e->nv * e->nw);
+        }
+    }
+}
+
+TEST(ShearWarp, EncodingsAreCachedUntilTheClassificationChanges) {
+    const Volume v = make_marschner_lobb(24);
+    const Scene a = prepare_scene(v, ramp_tf(0.5));
+    ShearWarpRenderer r;
+    RenderSettings s;
+    RenderStats st;
+    r.render(a, view_at(10, 5, 32), s, &st);
+    EXPECT_TRUE(r.last_frame().rle_built);
+    r.render(a, view_at(20, -5, 32), s, &st);  // same principal axis
+    EXPECT_FALSE(r.last_frame().rle_built);
+    EXPECT_GT(st.samples, 0);
+    EXPECT_EQ(st.rays, v.voxel_count());
+    EXPECT_GT(r.last_frame().fraction_processed(), 0.0);
+    EXPECT_LT(r.last_frame().fraction_processed(), 1.0);
+    const Scene b = prepare_scene(v, ramp_tf(0.9));
+    r.render(b, view_at(20, -5, 32), s, &st);
+    EXPECT_TRUE(r.last_frame().rle_built);
+}
+
+TEST(ShearWarp, MinOpacityDropsFaintMaterialsOnly) {
+    const Volume v = make_marschner_lobb(24);
+    const Scene scene = prepare_scene(v, ramp_tf(0.5));
+    ShearWarpRenderer exact, thresholded({0.05, 1});
+    RenderSettings s;
+    RenderStats a, b;
+    const Image ia = exact.render(scene, view_at(30, 30, 48), s, &a);
+    const Image ib = thresholded.render(scene, view_at(30, 30, 48), s, &b);
+    EXPECT_LT(b.samples, a.samples);
+    EXPECT_GT(psnr(ia, ib), 25);
+}
+
+TEST(ShearWarp, RegisteredAndRejectsPerspective) {
+    register_cpu_renderers();
+    auto r = create_renderer("shearwarp");
+    const Volume v = make_constant({4, 4, 4}, VoxelType::UInt8, 10);
+    const Scene scene = prepare_scene(v, ramp_tf(0.5));
+    View view = view_at(0, 0, 8);
+    view.perspective = true;
+    EXPECT_THROW(r->render(scene, view, RenderSettings{}, nullptr), InputError);
+}
+
+}  // namespace
+}  // namespace vvis
