@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_util.h"
 #include "classify/material_table.h"
 #include "classify/preintegration.h"
 #include "classify/segment.h"
@@ -29,16 +30,7 @@ using namespace vvis;
 
 namespace {
 
-double median_ms(int runs, const std::function<void()>& work) {
-    std::vector<double> ms;
-    for (int r = 0; r < runs; ++r) {
-        const auto t0 = std::chrono::steady_clock::now();
-        work();
-        ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-    }
-    std::sort(ms.begin(), ms.end());
-    return ms[ms.size() / 2];
-}
+using vvis::bench::median_ms;
 
 // The documented example TF (docs/transfer-function.md) plus a bone box.
 const char* kTf = R"(<vvis-transfer-function version="1">

@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_util.h"
 #include "classify/suggest.h"
 #include "classify/tf_xml.h"
 #include "core/generators.h"
@@ -33,14 +34,7 @@ using namespace vvis;
 
 namespace {
 
-const char* kRampTf = R"(<vvis-transfer-function version="1">
-  <curve description="ML ramp">
-    <point density="0.4392156862745098" r="1" g="1" b="1" opacity="0"/>
-    <point density="0.5647058823529412" r="1" g="1" b="1" opacity="1"/>
-    <point density="1" r="1" g="1" b="1" opacity="1"/>
-    <shading ambient="0.2" diffuse="0.7" specular="0.3" exponent="20"/>
-  </curve>
-</vvis-transfer-function>)";
+const char* kRampTf = bench::marschner_lobb_ramp_tf();
 
 struct Case {
     std::string name;

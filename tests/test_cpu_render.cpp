@@ -13,21 +13,12 @@
 #include "cpu/camera.h"
 #include "cpu/projection.h"
 #include "cpu/registry.h"
+#include "render_test_util.h"
 
 namespace vvis {
 namespace {
 
-TfItem box_item(double d0, double d1, Rgb emissive, double absorptivity, Rgb diffuse = {}) {
-    TfItem it;
-    BoxItem b;
-    b.density = {d0, d1};
-    b.gradient = {0, 1};
-    b.emissive = emissive;
-    b.diffuse = diffuse;
-    b.absorptivity = absorptivity;
-    it.shape = b;
-    return it;
-}
+using test::box_item;
 
 Image render(const std::string& name, const Scene& scene, const View& view, const RenderSettings& s,
              RenderStats* stats = nullptr) {

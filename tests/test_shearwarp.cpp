@@ -11,6 +11,7 @@
 #include "core/generators.h"
 #include "core/metrics.h"
 #include "cpu/registry.h"
+#include "render_test_util.h"
 #include "cpu/shearwarp.h"
 #include "cpu/shearwarp_rle.h"
 
@@ -18,15 +19,7 @@ namespace vvis {
 namespace {
 
 TfItem box(double d0, double d1, Rgb emissive, double absorptivity, Rgb diffuse = {}) {
-    TfItem it;
-    BoxItem b;
-    b.density = {d0, d1};
-    b.gradient = {0, 1};
-    b.emissive = emissive;
-    b.diffuse = diffuse;
-    b.absorptivity = absorptivity;
-    it.shape = b;
-    return it;
+    return test::box_item(d0, d1, emissive, absorptivity, diffuse);
 }
 
 TransferFunction ramp_tf(double opacity) {

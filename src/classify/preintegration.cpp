@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "classify/optics.h"
+#include "classify/quadrature.h"
 #include "core/error.h"
 
 namespace vvis {
@@ -48,12 +49,6 @@ DensityProfile density_profile(const TransferFunction& tf, double sx, int bins) 
 }
 
 namespace {
-
-// 8-point Gauss-Legendre nodes and weights on [-1, 1] (Abramowitz & Stegun, table 25.4).
-constexpr double kGaussX[4] = {0.1834346424956498, 0.5255324099163290, 0.7966664774136267,
-                               0.9602898564975363};
-constexpr double kGaussW[4] = {0.3626837833783620, 0.3137066661518959, 0.2223810344533745,
-                               0.1012285362903763};
 
 struct Accum {
     double c[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};  // emission, diffuse, specular RGB
@@ -120,9 +115,9 @@ PreIntegrated integrate_segment_profile(const DensityProfile& p, double front, d
             const double len = length / panels;
             const double ta = value_at(xa, k0), tz = value_at(xz, k0);
             for (int g = 0; g < 8; ++g) {
-                const double node = g < 4 ? -kGaussX[3 - g] : kGaussX[g - 4];
-                const double w = (g < 4 ? kGaussW[3 - g] : kGaussW[g - 4]) * 0.5 * len;
-                const double s = 0.5 * (node + 1);  // fraction along the panel
+                const GaussNode gn = gauss8(g);
+                const double w = gn.w * len;
+                const double s = gn.s;  // fraction along the panel
                 // Exact optical depth inside the panel: tau linear from ta to tz.
                 const double od_in = len * (ta * s + 0.5 * (tz - ta) * s * s);
                 const double atten = std::exp(-(depth + od_in));
@@ -205,9 +200,9 @@ static void interval_integral(const DensityProfile& p, int a, bool forward, doub
         const double len = length / panels;
         const double ta = t0 + fa * (t1 - t0), tz = t0 + fz * (t1 - t0);
         for (int g = 0; g < 8; ++g) {
-            const double node = g < 4 ? -kGaussX[3 - g] : kGaussX[g - 4];
-            const double w = (g < 4 ? kGaussW[3 - g] : kGaussW[g - 4]) * 0.5 * len;
-            const double s = 0.5 * (node + 1);
+            const GaussNode gn = gauss8(g);
+            const double w = gn.w * len;
+            const double s = gn.s;
             const double atten = std::exp(-(depth + len * (ta * s + 0.5 * (tz - ta) * s * s)));
             const double f = fa + (fz - fa) * s;
             for (int k = 0; k < 3; ++k)

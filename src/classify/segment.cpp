@@ -4,15 +4,11 @@
 #include <cmath>
 
 #include "classify/optics.h"
+#include "classify/quadrature.h"
 
 namespace vvis {
 
 namespace {
-
-constexpr double kGaussX[4] = {0.1834346424956498, 0.5255324099163290, 0.7966664774136267,
-                               0.9602898564975363};
-constexpr double kGaussW[4] = {0.3626837833783620, 0.3137066661518959, 0.2223810344533745,
-                               0.1012285362903763};
 
 struct Interval {
     double lo = 0, hi = 1;
@@ -144,9 +140,9 @@ RgbaD SegmentIntegrator::integrate(const SegmentSample& f, const SegmentSample& 
                     const double len = piece / panels;
                     const double before = tau * len * p;
                     for (int g = 0; g < 8; ++g) {
-                        const double x = g < 4 ? -kGaussX[3 - g] : kGaussX[g - 4];
-                        const double w = (g < 4 ? kGaussW[3 - g] : kGaussW[g - 4]) * 0.5 * len;
-                        const double s = 0.5 * (x + 1);
+                        const GaussNode gn = gauss8(g);
+                        const double w = gn.w * len;
+                        const double s = gn.s;
                         const double u = pa + s * (u1 - u0) / panels;
                         add_source(m, lighting_at(f, b, u, L), w * std::exp(-(before + tau * len * s)), local);
                     }

@@ -24,16 +24,11 @@ Image cast(const RayFrame& frame, const View& view, const RenderSettings& settin
 
 Image CompositeRenderer::render(const Scene& scene, const View& view, const RenderSettings& settings,
                                 RenderStats* stats) {
-    settings.validate();
-    const StatsTimer total;
-    RenderStats local;
-    RenderStats& st = stats ? *stats : local;
-    st = RenderStats{};
-    st.renderer = name();
-    st.threads = tbb::this_task_arena::max_concurrency();
+    FrameScope frame_scope(name(), settings, stats);
+    RenderStats& st = frame_scope.stats();
     const double step = step_length(scene, settings);
     const RayFrame frame = make_frame(scene, view, settings, step);
-    st.setup_ms = total.ms();
+    st.setup_ms = frame_scope.elapsed_ms();
     Image image;
     const StatsTimer rays;
     if (mode_ == Mode::Sample) {
@@ -59,9 +54,7 @@ Image CompositeRenderer::render(const Scene& scene, const View& view, const Rend
         image = cast<RaycastPreint>(frame, view, settings, [&] { return RaycastPreint(c, &table, lit); }, &st);
     }
     st.render_ms = rays.ms() - st.classify_ms;
-    apply_brightness(image, settings.brightness);
-    st.total_ms = total.ms();
-    return image;
+    return frame_scope.finish(std::move(image));
 }
 
 std::string CompositeRenderer::name() const {

@@ -75,6 +75,19 @@ private:
     Accumulator acc_;
 };
 
+// The front sample of the segment a segment-based ray function integrates next.
+struct PreviousSample {
+    GridSample sample;
+    double length = 0;  // to the current sample
+    bool valid = false;
+    bool has_segment() const { return valid && length > 0; }
+    void advance(const GridSample& s, double to_next) {
+        sample = s;
+        length = to_next;
+        valid = true;
+    }
+};
+
 // Could the segment between densities a and b show anything (at any gradient length)?
 inline bool segment_may_be_visible(const Visibility& v, float a, float b) {
     return v.any_visible(std::min(a, b), std::max(a, b), 0.0f, 1.0f);
@@ -89,22 +102,21 @@ public:
     }
     void begin() {
         acc_.reset();
-        have_prev_ = false;
+        prev_.valid = false;
     }
     bool relevant(int64_t brick) const { return c_.visible[brick] != 0; }
     template <class G>
     bool visit(GridSample& s, double, double to_next, const G& gradient) {
         bool go = true;
-        if (have_prev_ && prev_length_ > 0 && segment_may_be_visible(*visibility_, prev_.density, s.density)) {
-            gradient(prev_);
+        GridSample& front = prev_.sample;
+        if (prev_.has_segment() && segment_may_be_visible(*visibility_, front.density, s.density)) {
+            gradient(front);
             gradient(s);
-            const RgbaD r = segments_->integrate(segment_sample(prev_, c_.inv_gradient_max),
-                                                 segment_sample(s, c_.inv_gradient_max), prev_length_, lights_);
+            const RgbaD r = segments_->integrate(segment_sample(front, c_.inv_gradient_max),
+                                                 segment_sample(s, c_.inv_gradient_max), prev_.length, lights_);
             if (r.a > 0 || r.r > 0 || r.g > 0 || r.b > 0) go = acc_.add(r.r, r.g, r.b, r.a, c_.threshold);
         }
-        prev_ = s;
-        prev_length_ = to_next;
-        have_prev_ = true;
+        prev_.advance(s, to_next);
         return go;
     }
     bool terminated() const { return acc_.stopped; }
@@ -116,9 +128,7 @@ private:
     const Visibility* visibility_;
     LightDirections lights_;
     Accumulator acc_;
-    GridSample prev_;
-    double prev_length_ = 0;
-    bool have_prev_ = false;
+    PreviousSample prev_;
 };
 
 class RaycastPreint {
@@ -127,26 +137,28 @@ public:
         : c_(c), table_(table), lit_(lit) {}
     void begin() {
         acc_.reset();
-        have_prev_ = false;
+        prev_.valid = false;
     }
     bool relevant(int64_t brick) const { return c_.visible[brick] != 0; }
     template <class G>
     bool visit(GridSample& s, double, double to_next, const G& gradient) {
         bool go = true;
-        if (have_prev_ && prev_length_ > 0) {
-            const PreIntegrated e = table_->lookup(prev_.density, s.density);
+        GridSample& front = prev_.sample;
+        const double length = prev_.length;
+        if (prev_.has_segment()) {
+            const PreIntegrated e = table_->lookup(front.density, s.density);
             if (e.alpha > 0 || !(e.emission == Rgb{}) || !(e.diffuse == Rgb{}) || !(e.specular == Rgb{})) {
                 LightTerms lt;
                 float gloss = 1;
                 if (lit_) {
-                    gradient(prev_);
+                    gradient(front);
                     gradient(s);
                     // The normal of the segment: the mean of its ends' gradients.
-                    const float3 g{0.5f * (prev_.gradient.x + s.gradient.x), 0.5f * (prev_.gradient.y + s.gradient.y),
-                                   0.5f * (prev_.gradient.z + s.gradient.z)};
+                    const float3 g{0.5f * (front.gradient.x + s.gradient.x), 0.5f * (front.gradient.y + s.gradient.y),
+                                   0.5f * (front.gradient.z + s.gradient.z)};
                     const float len = std::sqrt(g.x * g.x + g.y * g.y + g.z * g.z);
                     lt = light_terms(g, len, c_.light, c_.half);
-                    gloss = table_->glossiness(0.5f * (prev_.density + s.density));
+                    gloss = table_->glossiness(0.5f * (front.density + s.density));
                 }
                 const double spec = lt.n_dot_h > 0 ? double(specular_power(lt.n_dot_h, gloss)) : 0.0;
                 double cr = e.emission.r + e.diffuse.r * lt.n_dot_l + e.specular.r * spec;
@@ -154,20 +166,18 @@ public:
                 double cb = e.emission.b + e.diffuse.b * lt.n_dot_l + e.specular.b * spec;
                 double alpha = e.alpha;
                 const double full = table_->delta();
-                if (prev_length_ < full * (1 - 1e-9)) {
+                if (length < full * (1 - 1e-9)) {
                     // The last, shorter segment: opacity corrected to its length (exact for
                     // constant extinction), colour scaled with it.
-                    const double corrected = correct_opacity(alpha, full, prev_length_);
-                    const double scale = alpha > 0 ? corrected / alpha : prev_length_ / full;
+                    const double corrected = correct_opacity(alpha, full, length);
+                    const double scale = alpha > 0 ? corrected / alpha : length / full;
                     cr *= scale, cg *= scale, cb *= scale;
                     alpha = corrected;
                 }
                 go = acc_.add(cr, cg, cb, alpha, c_.threshold);
             }
         }
-        prev_ = s;
-        prev_length_ = to_next;
-        have_prev_ = true;
+        prev_.advance(s, to_next);
         return go;
     }
     bool terminated() const { return acc_.stopped; }
@@ -178,9 +188,7 @@ private:
     const PreIntegrationTable* table_;
     bool lit_;
     Accumulator acc_;
-    GridSample prev_;
-    double prev_length_ = 0;
-    bool have_prev_ = false;
+    PreviousSample prev_;
 };
 
 }  // namespace vvis

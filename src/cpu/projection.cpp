@@ -235,15 +235,10 @@ std::string ProjectionRenderer::name() const {
 
 Image ProjectionRenderer::render(const Scene& scene, const View& view, const RenderSettings& settings,
                                  RenderStats* stats) {
-    settings.validate();
-    const StatsTimer total;
-    RenderStats local;
-    RenderStats& st = stats ? *stats : local;
-    st = RenderStats{};
-    st.renderer = name();
-    st.threads = tbb::this_task_arena::max_concurrency();
+    FrameScope frame_scope(name(), settings, stats);
+    RenderStats& st = frame_scope.stats();
     const RayFrame frame = make_frame(scene, view, settings, step_length(scene, settings));
-    st.setup_ms = total.ms();
+    st.setup_ms = frame_scope.elapsed_ms();
     const StatsTimer rays;
     BrickFilter filter;
     filter.bricks = scene.bricks.get();
@@ -269,9 +264,7 @@ Image ProjectionRenderer::render(const Scene& scene, const View& view, const Ren
         return render_iso<T>(frame, view, &st);
     });
     st.render_ms = rays.ms();
-    apply_brightness(image, settings.brightness);
-    st.total_ms = total.ms();
-    return image;
+    return frame_scope.finish(std::move(image));
 }
 
 }  // namespace vvis

@@ -171,4 +171,30 @@ struct StatsTimer {
     }
 };
 
+// The bookkeeping every render() shares: the settings validated, the stats reset and
+// named, the total time measured, brightness applied once at the end.
+class FrameScope {
+public:
+    FrameScope(const std::string& renderer, const RenderSettings& settings, RenderStats* stats)
+        : settings_(settings), stats_(stats ? stats : &local_) {
+        settings.validate();
+        *stats_ = RenderStats{};
+        stats_->renderer = renderer;
+        stats_->threads = tbb::this_task_arena::max_concurrency();
+    }
+    RenderStats& stats() { return *stats_; }
+    double elapsed_ms() const { return total_.ms(); }
+    Image finish(Image image) {
+        apply_brightness(image, settings_.brightness);
+        stats_->total_ms = total_.ms();
+        return image;
+    }
+
+private:
+    const RenderSettings& settings_;
+    RenderStats local_;
+    RenderStats* stats_;
+    StatsTimer total_;
+};
+
 }  // namespace vvis

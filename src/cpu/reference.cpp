@@ -51,18 +51,13 @@ private:
 
 Image ReferenceRenderer::render(const Scene& scene, const View& view, const RenderSettings& settings,
                                 RenderStats* stats) {
-    settings.validate();
-    const StatsTimer total;
-    RenderStats local;
-    RenderStats& st = stats ? *stats : local;
-    st = RenderStats{};
-    st.renderer = name();
-    st.threads = tbb::this_task_arena::max_concurrency();
+    FrameScope frame_scope(name(), settings, stats);
+    RenderStats& st = frame_scope.stats();
     RenderSettings s = settings;
     s.step = std::min(settings.step, kReferenceMaxStep);
     s.termination_threshold = kReferenceTermination;
     const RayFrame frame = make_frame(scene, view, s, step_length(scene, s));
-    st.setup_ms = total.ms();
+    st.setup_ms = frame_scope.elapsed_ms();
     const StatsTimer rays;
     const Common c = common(frame, scene.brick_visible.data());
     Image image;
@@ -79,9 +74,7 @@ Image ReferenceRenderer::render(const Scene& scene, const View& view, const Rend
         });
     }
     st.render_ms = rays.ms();
-    apply_brightness(image, settings.brightness);
-    st.total_ms = total.ms();
-    return image;
+    return frame_scope.finish(std::move(image));
 }
 
 }  // namespace vvis

@@ -1,0 +1,38 @@
+// Shared by the benches: medians of repeated runs and the Marschner-Lobb ramp TF of the
+// issue-4/5 targets.
+#pragma once
+
+#include <algorithm>
+#include <chrono>
+#include <functional>
+#include <vector>
+
+namespace vvis::bench {
+
+// Median wall time in milliseconds of `runs` calls of work.
+inline double median_ms(int runs, const std::function<void()>& work) {
+    std::vector<double> ms;
+    for (int r = 0; r < runs; ++r) {
+        const auto t0 = std::chrono::steady_clock::now();
+        work();
+        ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    }
+    std::sort(ms.begin(), ms.end());
+    const size_t n = ms.size();
+    return n % 2 ? ms[n / 2] : 0.5 * (ms[n / 2 - 1] + ms[n / 2]);
+}
+
+// Opacity 0 below 112/255, 1 above 144/255 per voxel length, white, Phong ka 0.2 kd 0.7
+// ks 0.3 n 20: the TF of the Marschner-Lobb speed and accuracy targets.
+inline const char* marschner_lobb_ramp_tf() {
+    return R"(<vvis-transfer-function version="1">
+  <curve description="ML ramp: opacity 0 below 112, 1 above 144 of 255">
+    <point density="0.4392156862745098" r="1" g="1" b="1" opacity="0"/>
+    <point density="0.5647058823529412" r="1" g="1" b="1" opacity="1"/>
+    <point density="1" r="1" g="1" b="1" opacity="1"/>
+    <shading ambient="0.2" diffuse="0.7" specular="0.3" exponent="20"/>
+  </curve>
+</vvis-transfer-function>)";
+}
+
+}  // namespace vvis::bench
