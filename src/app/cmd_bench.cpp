@@ -97,7 +97,8 @@ void run(const BenchOptions& o) {
         write_image(image, io::join_path(o.out, name + ".png"));
         const ImageError e = compare_images(image, reference);
         // mip, minip, xray, first-hit and iso show other quantities than the optical model.
-        const bool comparable = name == "raycast-1" || name == "raycast-2" || name == "raycast-preint";
+        const bool comparable =
+            name == "raycast-1" || name == "raycast-2" || name == "raycast-preint" || name == "shearwarp";
         if (comparable)
             std::snprintf(line, sizeof line, "| %s | %.1f | %.2f | %.5f | %.4f | %lld | %lld | %lld |\n",
                           name.c_str(), median(ms), e.psnr, e.rmse, e.max_abs, (long long)st.samples,
