@@ -286,3 +286,93 @@ TEST(CpuRender, ReferenceOnTheAnalyticFieldIsCloseToTheGrid) {
 
 }  // namespace
 }  // namespace vvis
+
+namespace vvis {
+namespace {
+
+// Regression cases from review: each once changed the image when skipping was on.
+void expect_skipping_exact(const Scene& scene, const View& view, RenderSettings s,
+                           std::initializer_list<const char*> names, const char* what) {
+    for (const char* name : names) {
+        s.empty_space_skipping = true;
+        RenderStats st;
+        const Image a = render(name, scene, view, s, &st);
+        s.empty_space_skipping = false;
+        const Image b = render(name, scene, view, s);
+        EXPECT_LE(max_abs_error(a, b), 1e-6) << what << ": " << name;
+    }
+}
+
+TEST(CpuRender, SkippingIsExactWhereASegmentEntersAnEmptyBrick) {
+    // Density rises along z; the first bricks are invisible, the segment entering the
+    // visible region starts in them (step 2, and step 1 with a finer z spacing).
+    for (const auto& [step, sz] : {std::pair{2.0, 1.0}, std::pair{1.0, 0.5}}) {
+        const Volume v = make_ramp({12, 12, 64}, VoxelType::UInt8, {1, 1, sz}, 0, 0, 4.0 / sz);
+        TransferFunction tf;
+        tf.items = {box_item(0.26, 1.0, {0.2f, 0.2f, 0.2f}, 0.02)};
+        const Scene scene = prepare_scene(v, tf);
+        View view = small_view(8, 8);
+        view.azimuth = 180;  // looking along +Z, from the empty end
+        view.zoom = 3;
+        RenderSettings s;
+        s.step = step;
+        expect_skipping_exact(scene, view, s, {"raycast-1", "raycast-2", "raycast-preint"}, "ramp");
+    }
+}
+
+TEST(CpuRender, SkippingIsExactForLowGradientItemsBetweenOppositeGradients) {
+    Volume v({32, 32, 32}, VoxelType::UInt8);
+    for (int k = 0; k < 32; ++k)
+        for (int j = 0; j < 32; ++j)
+            for (int i = 0; i < 32; ++i) v.voxels<uint8_t>()[v.index(i, j, k)] = ((i / 2) % 2) ? 255 : 0;
+    v.update_value_range();
+    TransferFunction tf;
+    TfItem it = box_item(0.0, 1.0, {0.3f, 0.3f, 0.3f}, 0.5);
+    std::get<BoxItem>(it.shape).gradient = {0.0, 0.3};
+    tf.items = {it};
+    const Scene scene = prepare_scene(v, tf);
+    View view = small_view(25, 24);
+    view.zoom = 2;
+    RenderSettings s;
+    s.step = 0.5;
+    expect_skipping_exact(scene, view, s, {"raycast-1", "raycast-2"}, "stripes");
+}
+
+TEST(CpuRender, SkippingAgreesWithTheNearestBinOfTheMaterialTable) {
+    const Volume v = make_constant({12, 12, 12}, VoxelType::UInt16, 12747);  // density 0.194507
+    TransferFunction tf;
+    tf.items = {box_item(0.1955, 0.21, {0.5f, 0.5f, 0.5f}, 0.8)};
+    const Scene scene = prepare_scene(v, tf);
+    View view = small_view(6, 6);
+    view.zoom = 2;
+    expect_skipping_exact(scene, view, RenderSettings{}, {"raycast-1"}, "16-bit");
+}
+
+TEST(CpuRender, SegmentIntegrationSeesEveryItem) {
+    const Volume v = make_constant({8, 8, 8}, VoxelType::UInt8, 200);
+    TransferFunction tf;
+    for (int i = 0; i < 40; ++i) tf.items.push_back(box_item(0.0, 0.01, {1, 1, 1}, 1.0));
+    tf.items.push_back(box_item(0.5, 1.0, {0.5f, 0.5f, 0.5f}, 2.0));  // item 41 covers the data
+    const Scene scene = prepare_scene(v, tf);
+    View view = small_view(4, 4);
+    view.zoom = 3;
+    for (const char* name : {"raycast-1", "raycast-2", "reference"}) {
+        const Image img = render(name, scene, view, RenderSettings{});
+        EXPECT_GT(img.pixel(2, 2)[3], 0.99) << name;
+    }
+}
+
+TEST(CpuRender, BadViewsAreRejected) {
+    const Volume v = make_constant({4, 4, 4}, VoxelType::UInt8, 10);
+    const Scene scene = prepare_scene(v, TransferFunction{});
+    View view = small_view(4, 4);
+    view.zoom = 0;
+    EXPECT_THROW(render("raycast-1", scene, view, RenderSettings{}), InputError);
+    view.zoom = 1;
+    view.perspective = true;
+    view.field_of_view = 180;
+    EXPECT_THROW(render("mip", scene, view, RenderSettings{}), InputError);
+}
+
+}  // namespace
+}  // namespace vvis

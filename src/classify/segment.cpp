@@ -76,21 +76,22 @@ SegmentIntegrator::SegmentIntegrator(const TransferFunction& tf, double sx) : tf
 
 RgbaD SegmentIntegrator::integrate(const SegmentSample& f, const SegmentSample& b, double length,
                                    const LightDirections& L) const {
-    double cuts[64];
-    int ncuts = 0;
+    // Per-thread scratch: no allocation per call once warm, and no cap on items or cuts.
+    thread_local std::vector<double> cuts;
+    thread_local std::vector<Interval> ranges;
+    cuts.clear();
+    ranges.resize(enabled_.size());
     const auto add_cut = [&](double u) {
-        if (u > 0 && u < 1 && ncuts < 62) cuts[ncuts++] = u;
+        if (u > 0 && u < 1) cuts.push_back(u);
     };
-    Interval ranges[32];
-    const int nitems = std::min<int>(int(enabled_.size()), 32);
     bool any = false;
-    for (int i = 0; i < nitems; ++i) {
-        ranges[i] = item_interval(*enabled_[size_t(i)], f, b);
+    for (size_t i = 0; i < enabled_.size(); ++i) {
+        ranges[i] = item_interval(*enabled_[i], f, b);
         if (ranges[i].empty()) continue;
         any = true;
         add_cut(ranges[i].lo);
         add_cut(ranges[i].hi);
-        if (const auto* c = std::get_if<CurveItem>(&enabled_[size_t(i)]->shape)) {
+        if (const auto* c = std::get_if<CurveItem>(&enabled_[i]->shape)) {
             const double dd = double(b.density) - f.density;
             if (dd != 0)
                 for (const CurvePoint& p : c->points) add_cut((p.density - f.density) / dd);
@@ -103,9 +104,10 @@ RgbaD SegmentIntegrator::integrate(const SegmentSample& f, const SegmentSample& 
         const double a = dot(f.normal, *dir), z = dot(b.normal, *dir);
         if ((a < 0) != (z < 0) && a != z) add_cut(a / (a - z));
     }
-    cuts[ncuts++] = 0;
-    cuts[ncuts++] = 1;
-    std::sort(cuts, cuts + ncuts);
+    cuts.push_back(0);
+    cuts.push_back(1);
+    std::sort(cuts.begin(), cuts.end());
+    const int ncuts = int(cuts.size());
 
     double transmittance = 1;
     double color[3] = {0, 0, 0};
@@ -114,10 +116,10 @@ RgbaD SegmentIntegrator::integrate(const SegmentSample& f, const SegmentSample& 
         if (u1 - u0 <= 0) continue;
         const double um = 0.5 * (u0 + u1);
         const TfItem* item = nullptr;
-        for (int i = 0; i < int(enabled_.size()); ++i) {
-            const Interval r = i < nitems ? ranges[i] : item_interval(*enabled_[size_t(i)], f, b);
+        for (size_t i = 0; i < enabled_.size(); ++i) {
+            const Interval& r = ranges[i];
             if (!r.empty() && um >= r.lo && um <= r.hi) {
-                item = enabled_[size_t(i)];
+                item = enabled_[i];
                 break;
             }
         }

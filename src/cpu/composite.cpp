@@ -24,7 +24,7 @@ Image cast(const RayFrame& frame, const View& view, const RenderSettings& settin
 
 Image CompositeRenderer::render(const Scene& scene, const View& view, const RenderSettings& settings,
                                 RenderStats* stats) {
-    FrameScope frame_scope(name(), settings, stats);
+    FrameScope frame_scope(name(), settings, view, stats);
     RenderStats& st = frame_scope.stats();
     const double step = step_length(scene, settings);
     const RayFrame frame = make_frame(scene, view, settings, step);

@@ -51,6 +51,7 @@ public:
     explicit Raycast1(const Common& c)
         : c_(c), table_(&c.classification->materials()), by_gradient_(table_->gradient_bins() > 1) {}
     void begin() { acc_.reset(); }
+    void gap() {}
     bool relevant(int64_t brick) const { return c_.visible[brick] != 0; }
     template <class G>
     bool visit(GridSample& s, double, double to_next, const G& gradient) {
@@ -104,6 +105,7 @@ public:
         acc_.reset();
         prev_.valid = false;
     }
+    void gap() { prev_.valid = false; }
     bool relevant(int64_t brick) const { return c_.visible[brick] != 0; }
     template <class G>
     bool visit(GridSample& s, double, double to_next, const G& gradient) {
@@ -139,6 +141,7 @@ public:
         acc_.reset();
         prev_.valid = false;
     }
+    void gap() { prev_.valid = false; }
     bool relevant(int64_t brick) const { return c_.visible[brick] != 0; }
     template <class G>
     bool visit(GridSample& s, double, double to_next, const G& gradient) {

@@ -31,6 +31,7 @@ public:
         any_ = false;
     }
     bool relevant(int64_t b) const { return filter_.relevant(b); }
+    void gap() {}
     template <class G>
     bool visit(GridSample& s, double, double, const G&) {
         value_ = maximum_ ? std::max(value_, s.density) : std::min(value_, s.density);
@@ -59,6 +60,7 @@ public:
         have_prev_ = false;
     }
     bool relevant(int64_t) const { return true; }
+    void gap() {}
     template <class G>
     bool visit(GridSample& s, double, double to_next, const G&) {
         if (have_prev_) {
@@ -92,6 +94,7 @@ public:
           threshold_(float(f.settings->hit_threshold)), inv_g_(f.inv_gradient_max),
           light_(to_vec3f(f.light)), half_(to_vec3f(f.half)), sx_(f.scene->volume->spacing().x) {}
     void begin() { hit_ = false; }
+    void gap() {}
     bool relevant(int64_t b) const { return filter_.relevant(b); }
     template <class G>
     bool visit(GridSample& s, double, double, const G& gradient) {
@@ -199,6 +202,7 @@ Image render_iso(const RayFrame& frame, const View& view, RenderStats* stats) {
             double t0, t1, t;
             if (!clip_to_box(o, d, scene.box_max, &t0, &t1)) continue;
             if (frame.camera.perspective) t0 = std::max(t0, 0.0);
+            if (t1 < t0) continue;  // the box lies behind the eye
             ++n_rays;
             if (!find_iso(sampler, scene, settings, o, d, t0, t1, frame.step, &t)) continue;
             ++n_hits;
@@ -235,7 +239,7 @@ std::string ProjectionRenderer::name() const {
 
 Image ProjectionRenderer::render(const Scene& scene, const View& view, const RenderSettings& settings,
                                  RenderStats* stats) {
-    FrameScope frame_scope(name(), settings, stats);
+    FrameScope frame_scope(name(), settings, view, stats);
     RenderStats& st = frame_scope.stats();
     const RayFrame frame = make_frame(scene, view, settings, step_length(scene, settings));
     st.setup_ms = frame_scope.elapsed_ms();

@@ -22,6 +22,8 @@
 //   template <class G> bool visit(GridSample& s, double t, double to_next, const G& gradient);
 //                                                  false: stop the ray; gradient(sample) fills
 //                                                  in a sample's gradient
+//   void gap();                                    the samples after the last one visited are
+//                                                  skipped: do not join a segment across them
 //   bool terminated() const;                       stopped by early termination?
 //   void finish(float rgba[4]) const;              the pixel (premultiplied)
 #pragma once
@@ -132,6 +134,14 @@ Image cast_rays(const RayFrame& frame, const View& view, bool skipping, const Sa
                                 int64_t next = int64_t(std::floor((t_exit - t0) / step)) + 1;
                                 next = std::max(next, k + 1);
                                 if (next - 1 > k) {
+                                    // Position k still ends the segment that enters the
+                                    // brick; the segments from k to next-1 lie inside it
+                                    // and add nothing, so the ray function forgets its
+                                    // front sample (gap) and resumes at next-1.
+                                    GridSample s = sampler.sample(settings.interpolation, x, y, z, false);
+                                    ++n_samples;
+                                    if (!fn.visit(s, tk, position(k + 1) - tk, gradient)) break;
+                                    fn.gap();
                                     ++n_skipped;
                                     k = next - 2;  // the loop's ++k lands on next - 1
                                     continue;
@@ -175,9 +185,11 @@ struct StatsTimer {
 // named, the total time measured, brightness applied once at the end.
 class FrameScope {
 public:
-    FrameScope(const std::string& renderer, const RenderSettings& settings, RenderStats* stats)
+    FrameScope(const std::string& renderer, const RenderSettings& settings, const View& view,
+               RenderStats* stats)
         : settings_(settings), stats_(stats ? stats : &local_) {
         settings.validate();
+        view.validate();
         *stats_ = RenderStats{};
         stats_->renderer = renderer;
         stats_->threads = tbb::this_task_arena::max_concurrency();

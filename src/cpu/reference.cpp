@@ -51,10 +51,12 @@ private:
 
 Image ReferenceRenderer::render(const Scene& scene, const View& view, const RenderSettings& settings,
                                 RenderStats* stats) {
-    FrameScope frame_scope(name(), settings, stats);
+    FrameScope frame_scope(name(), settings, view, stats);
     RenderStats& st = frame_scope.stats();
     RenderSettings s = settings;
-    s.step = std::min(settings.step, kReferenceMaxStep);
+    // At most 1/64 of the finest voxel spacing (the step is in units of the X spacing).
+    const Spacing sp = scene.volume->spacing();
+    s.step = std::min(settings.step, kReferenceMaxStep * std::min({sp.x, sp.y, sp.z}) / sp.x);
     s.termination_threshold = kReferenceTermination;
     const RayFrame frame = make_frame(scene, view, s, step_length(scene, s));
     st.setup_ms = frame_scope.elapsed_ms();

@@ -41,6 +41,17 @@ void RenderSettings::validate() const {
         fail("analytic", "must be ml or sphere, got '" + analytic + "'");
 }
 
+void View::validate() const {
+    const auto fail = [](const std::string& field, const std::string& what) {
+        throw InputError("view", field, what);
+    };
+    if (width < 1 || height < 1 || width > 65536 || height > 65536) fail("size", "needs 1..65536 pixels per side");
+    if (!(zoom > 0) || !std::isfinite(zoom) || zoom > 1e6) fail("zoom", "must be a positive number");
+    if (!std::isfinite(azimuth) || !std::isfinite(elevation)) fail("angles", "must be finite");
+    if (perspective && !(field_of_view > 0 && field_of_view < 180))
+        fail("fov", "the field of view must lie strictly between 0 and 180 degrees");
+}
+
 void apply_brightness(Image& image, double brightness) {
     if (brightness == 128) return;
     const float s = float(brightness / 128.0);
@@ -70,13 +81,20 @@ Scene prepare_scene(const Volume& volume, TransferFunction tf, const SceneOption
                              ? 1.0 / scene.gradients->max_length
                              : 0.0;
     scene.brick_visible.resize(size_t(scene.bricks->brick_count()));
+    // The query is widened by half a material-table bin on each side (raycast-1 looks up the
+    // nearest bin, so a sample up to half a bin outside an item takes its material), and the
+    // gradient range starts at 0: an interpolated gradient can be shorter than every corner's
+    // (opposite gradients cancel), so the voxels' minimum is no lower bound.
+    const MaterialTable& table = classification->materials();
+    const float half_d = 0.5f / float(table.density_bins() - 1);
+    const float half_g = table.gradient_bins() > 1 ? 0.5f / float(table.gradient_bins() - 1) : 0.0f;
     for (int64_t b = 0; b < scene.bricks->brick_count(); ++b) {
         const BrickRange& r = scene.bricks->brick(b);
         // Without gradients every sample has gradient length 0 on the TF axis.
-        const float gmin = scene.gradients ? float(r.gradient_min * inv_g) : 0.0f;
         const float gmax = scene.gradients ? float(r.gradient_max * inv_g) : 0.0f;
-        scene.brick_visible[size_t(b)] =
-            vis.any_visible(r.density_min, r.density_max, std::min(gmin, 1.0f), std::min(gmax, 1.0f));
+        scene.brick_visible[size_t(b)] = vis.any_visible(
+            std::max(0.0f, r.density_min - half_d), std::min(1.0f, r.density_max + half_d), 0.0f,
+            std::min(1.0f, gmax + half_g));
     }
     scene.classification = std::move(classification);
     return scene;

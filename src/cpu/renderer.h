@@ -27,6 +27,9 @@ struct View {
     double zoom = 1;
     bool perspective = false;
     double field_of_view = 30;  // degrees, vertical, perspective only
+
+    // Throws InputError (file "view") for a size, zoom or field of view out of range.
+    void validate() const;
 };
 
 enum class Interpolation { Nearest, Linear, Cubic };

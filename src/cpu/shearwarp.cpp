@@ -335,6 +335,7 @@ std::shared_ptr<const ShearWarpEncoding> ShearWarpRenderer::encoding(const Scene
 Image ShearWarpRenderer::render(const Scene& scene, const View& view,
                                 const RenderSettings& settings, RenderStats* stats) {
     settings.validate();
+    view.validate();
     if (view.perspective)
         throw InputError("settings", "perspective",
                          "the shearwarp renderer renders orthographic views only");
