@@ -51,7 +51,8 @@ int main(int argc, char** argv) {
     int runs = 3;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
-        if (a == "--runs" && i + 1 < argc) runs = std::max(1, std::atoi(argv[++i]));
+        if (a == "--runs" && i + 1 < argc)
+            runs = std::max(1, std::atoi(argv[++i]));
         else {
             std::fprintf(stderr, "usage: %s [--runs R]\n", argv[0]);
             return 2;
@@ -60,8 +61,12 @@ int main(int argc, char** argv) {
     const TransferFunction tf = parse_transfer_function(kTf, "bench");
     const double sx = 1.0;
 
-    std::printf("## Material table (x 256 gradient bins): nearest-bin lookup vs exact, 10^6 random samples\n\n");
-    std::printf("| density bins | build ms | mean abs tau error | max abs tau error | samples off by > 1e-3 |\n|---|---|---|---|---|\n");
+    std::printf(
+        "## Material table (x 256 gradient bins): nearest-bin lookup vs exact, 10^6 random "
+        "samples\n\n");
+    std::printf(
+        "| density bins | build ms | mean abs tau error | max abs tau error | samples off by > "
+        "1e-3 |\n|---|---|---|---|---|\n");
     for (int bins : {256, 1024, 4096}) {
         std::fprintf(stderr, "bench_classify: material table %d\n", bins);
         MaterialTable table;
@@ -73,23 +78,28 @@ int main(int argc, char** argv) {
         const int n = 1000000;
         for (int s = 0; s < n; ++s) {
             const double d = u(rng), g = u(rng);
-            const double e = std::fabs(double(table.lookup(float(d), float(g)).tau) - tf.evaluate(d, g, sx).tau);
+            const double e =
+                std::fabs(double(table.lookup(float(d), float(g)).tau) - tf.evaluate(d, g, sx).tau);
             sum += e;
             worst = std::max(worst, e);
             off += e > 1e-3;
         }
-        std::printf("| %d | %.1f | %.3g | %.3g | %.2f %% |\n", bins, ms, sum / n, worst, 100.0 * off / n);
+        std::printf("| %d | %.1f | %.3g | %.3g | %.2f %% |\n", bins, ms, sum / n, worst,
+                    100.0 * off / n);
     }
 
     std::printf("\n## Pre-integration table build (delta = 1 voxel)\n\n");
-    std::printf("| bins | opacity only ms | + mean-value colour ms | + attenuated colour ms |\n|---|---|---|---|\n");
+    std::printf(
+        "| bins | opacity only ms | + mean-value colour ms | + attenuated colour ms "
+        "|\n|---|---|---|---|\n");
     for (int bins : {256, 1024, 4096}) {
         std::fprintf(stderr, "bench_classify: pre-integration %d\n", bins);
         PreIntegrationOptions o;
         o.bins = bins;
         o.delta = 1.0;
         double t[3] = {-1, -1, -1};
-        const PreIntegrationColor modes[3] = {PreIntegrationColor::None, PreIntegrationColor::MeanValue,
+        const PreIntegrationColor modes[3] = {PreIntegrationColor::None,
+                                              PreIntegrationColor::MeanValue,
                                               PreIntegrationColor::Attenuated};
         for (int m = 0; m < 3; ++m) {
             o.color = modes[m];
@@ -98,7 +108,8 @@ int main(int argc, char** argv) {
         std::printf("| %d | %.1f | %.1f | %.1f |\n", bins, t[0], t[1], t[2]);
     }
 
-    std::printf("\n## 1D pre-integration (gradient ranges ignored) vs exact 2D segment integration\n\n");
+    std::printf(
+        "\n## 1D pre-integration (gradient ranges ignored) vs exact 2D segment integration\n\n");
     {
         PreIntegrationOptions o;
         o.bins = 256;
@@ -121,9 +132,12 @@ int main(int argc, char** argv) {
             sum_c += dc;
             worst_c = std::max(worst_c, dc);
         }
-        std::printf("%d random unlit segments (length 1 voxel, densities within 0.05, gradient < 0.2):\n\n", n);
+        std::printf(
+            "%d random unlit segments (length 1 voxel, densities within 0.05, gradient < 0.2):\n\n",
+            n);
         std::printf("| | mean abs error | max abs error |\n|---|---|---|\n");
-        std::printf("| opacity | %.3g | %.3g |\n| emission (red) | %.3g | %.3g |\n", sum_a / n, worst_a, sum_c / n, worst_c);
+        std::printf("| opacity | %.3g | %.3g |\n| emission (red) | %.3g | %.3g |\n", sum_a / n,
+                    worst_a, sum_c / n, worst_c);
     }
     return 0;
 }

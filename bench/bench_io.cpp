@@ -36,12 +36,17 @@ int main(int argc, char** argv) {
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         const bool has_value = i + 1 < argc;
-        if (a == "--size" && has_value) size = std::atoi(argv[++i]);
-        else if (a == "--runs" && has_value) runs = std::atoi(argv[++i]);
-        else if (a == "--dir" && has_value) dir = argv[++i];
-        else if (a == "--csv" && has_value) csv_path = argv[++i];
+        if (a == "--size" && has_value)
+            size = std::atoi(argv[++i]);
+        else if (a == "--runs" && has_value)
+            runs = std::atoi(argv[++i]);
+        else if (a == "--dir" && has_value)
+            dir = argv[++i];
+        else if (a == "--csv" && has_value)
+            csv_path = argv[++i];
         else {
-            std::fprintf(stderr, "usage: %s [--size N] [--runs R] [--dir DIR] [--csv FILE]\n", argv[0]);
+            std::fprintf(stderr, "usage: %s [--size N] [--runs R] [--dir DIR] [--csv FILE]\n",
+                         argv[0]);
             return 2;
         }
     }
@@ -67,10 +72,10 @@ int main(int argc, char** argv) {
         bool gzip;
     };
     const std::vector<Case> cases = {
-        {"dat+raw", "v.dat", false},     {"nrrd raw", "v.nrrd", false},
-        {"nrrd gzip", "vz.nrrd", true},  {"nhdr+raw", "v.nhdr", false},
-        {"nifti", "v.nii", false},       {"nifti gzip", "v.nii.gz", false},
-        {"metaimage", "v.mhd", false},   {"raw", "v.raw", false},
+        {"dat+raw", "v.dat", false},    {"nrrd raw", "v.nrrd", false},
+        {"nrrd gzip", "vz.nrrd", true}, {"nhdr+raw", "v.nhdr", false},
+        {"nifti", "v.nii", false},      {"nifti gzip", "v.nii.gz", false},
+        {"metaimage", "v.mhd", false},  {"raw", "v.raw", false},
     };
     FILE* csv = csv_path.empty() ? nullptr : std::fopen(csv_path.c_str(), "w");
     if (csv) std::fprintf(csv, "case,threads,median_ms,mb_per_s,megabytes\n");
@@ -92,7 +97,8 @@ int main(int argc, char** argv) {
         });
         std::printf("| read %s (write %.0f ms) | all | %.1f | %.0f |\n", k.name, write_ms, ms,
                     mb / (ms / 1000));
-        if (csv) std::fprintf(csv, "read %s,all,%.3f,%.1f,%.1f\n", k.name, ms, mb / (ms / 1000), mb);
+        if (csv)
+            std::fprintf(csv, "read %s,all,%.3f,%.1f,%.1f\n", k.name, ms, mb / (ms / 1000), mb);
     }
     for (int threads : {1, 2}) {
         std::fprintf(stderr, "bench_io: gradients on %d thread(s)\n", threads);
@@ -102,12 +108,14 @@ int main(int argc, char** argv) {
             if (g.length.size() != size_t(vol.voxel_count())) std::abort();
         });
         std::printf("| gradients | %d | %.1f | %.0f |\n", threads, ms, mb / (ms / 1000));
-        if (csv) std::fprintf(csv, "gradients,%d,%.3f,%.1f,%.1f\n", threads, ms, mb / (ms / 1000), mb);
+        if (csv)
+            std::fprintf(csv, "gradients,%d,%.3f,%.1f,%.1f\n", threads, ms, mb / (ms / 1000), mb);
     }
     if (csv) std::fclose(csv);
     if (own_dir) {
         const std::string cmd = "rm -rf '" + dir + "'";
-        if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "bench_io: cannot remove %s\n", dir.c_str());
+        if (std::system(cmd.c_str()) != 0)
+            std::fprintf(stderr, "bench_io: cannot remove %s\n", dir.c_str());
     }
     return 0;
 }

@@ -46,17 +46,25 @@ struct Case {
 
 int main(int argc, char** argv) {
     int size = 512, views = 8, runs = 3;
-    std::string out = "out/bench-render", sample = std::string(VVIS_SOURCE_DIR) + "/data/brainsmall.dat";
+    std::string out = "out/bench-render",
+                sample = std::string(VVIS_SOURCE_DIR) + "/data/brainsmall.dat";
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         const bool v = i + 1 < argc;
-        if (a == "--size" && v) size = std::atoi(argv[++i]);
-        else if (a == "--views" && v) views = std::atoi(argv[++i]);
-        else if (a == "--runs" && v) runs = std::atoi(argv[++i]);
-        else if (a == "--out" && v) out = argv[++i];
-        else if (a == "--sample" && v) sample = argv[++i];
+        if (a == "--size" && v)
+            size = std::atoi(argv[++i]);
+        else if (a == "--views" && v)
+            views = std::atoi(argv[++i]);
+        else if (a == "--runs" && v)
+            runs = std::atoi(argv[++i]);
+        else if (a == "--out" && v)
+            out = argv[++i];
+        else if (a == "--sample" && v)
+            sample = argv[++i];
         else {
-            std::fprintf(stderr, "usage: %s [--size N] [--views V] [--runs R] [--out DIR] [--sample FILE]\n", argv[0]);
+            std::fprintf(
+                stderr, "usage: %s [--size N] [--views V] [--runs R] [--out DIR] [--sample FILE]\n",
+                argv[0]);
             return 2;
         }
     }
@@ -85,13 +93,17 @@ int main(int argc, char** argv) {
                          create_renderer("reference")->render(ml_scene, view_at(0), s, nullptr)});
         std::fprintf(stderr, "bench_render: sample reference ...\n");
         cases.push_back({"bundled sample", &brain_scene,
-                         create_renderer("reference")->render(brain_scene, view_at(0), RenderSettings{}, nullptr)});
+                         create_renderer("reference")
+                             ->render(brain_scene, view_at(0), RenderSettings{}, nullptr)});
         write_image(cases[0].reference, io::join_path(out, "ml-reference.png"));
         write_image(cases[1].reference, io::join_path(out, "sample-reference.png"));
     }
-    std::string md = "| case | renderer | step | skipping | threads | median ms/frame | PSNR dB | samples/s/core |\n"
-                     "|---|---|---|---|---|---|---|---|\n";
-    std::string csv = "case,renderer,step,skipping,threads,median_ms_per_frame,psnr_db,samples_per_s_per_core\n";
+    std::string md =
+        "| case | renderer | step | skipping | threads | median ms/frame | PSNR dB | "
+        "samples/s/core |\n"
+        "|---|---|---|---|---|---|---|---|\n";
+    std::string csv =
+        "case,renderer,step,skipping,threads,median_ms_per_frame,psnr_db,samples_per_s_per_core\n";
     const char* renderers[] = {"raycast-1", "raycast-2", "raycast-preint"};
     int done = 0, total = int(cases.size()) * 3 * 3 * 2 * 2;
     for (const Case& c : cases) {
@@ -100,9 +112,12 @@ int main(int argc, char** argv) {
             for (double step : {1.0, 0.5, 0.25}) {
                 for (bool skipping : {true, false}) {
                     for (int threads : {1, 2}) {
-                        std::fprintf(stderr, "bench_render: [%d/%d] %s %s step %g %s %d thread(s)\n", ++done, total,
-                                     c.name.c_str(), name, step, skipping ? "skip" : "noskip", threads);
-                        tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
+                        std::fprintf(stderr,
+                                     "bench_render: [%d/%d] %s %s step %g %s %d thread(s)\n",
+                                     ++done, total, c.name.c_str(), name, step,
+                                     skipping ? "skip" : "noskip", threads);
+                        tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
+                                                  size_t(threads));
                         RenderSettings s;
                         s.step = step;
                         s.empty_space_skipping = skipping;
@@ -127,22 +142,29 @@ int main(int argc, char** argv) {
                         const double med = per_run[per_run.size() / 2];
                         const double rate = double(samples) / views / (med / 1000.0) / threads;
                         char line[400];
-                        std::snprintf(line, sizeof line, "| %s | %s | %g | %s | %d | %.1f | %.2f | %.3g |\n",
-                                      c.name.c_str(), name, step, skipping ? "on" : "off", threads, med, error, rate);
+                        std::snprintf(line, sizeof line,
+                                      "| %s | %s | %g | %s | %d | %.1f | %.2f | %.3g |\n",
+                                      c.name.c_str(), name, step, skipping ? "on" : "off", threads,
+                                      med, error, rate);
                         md += line;
                         std::printf("%s", line);
                         std::fflush(stdout);
-                        std::snprintf(line, sizeof line, "%s,%s,%g,%d,%d,%.3f,%.3f,%.4g\n", c.name.c_str(), name,
-                                      step, skipping, threads, med, error, rate);
+                        std::snprintf(line, sizeof line, "%s,%s,%g,%d,%d,%.3f,%.3f,%.4g\n",
+                                      c.name.c_str(), name, step, skipping, threads, med, error,
+                                      rate);
                         csv += line;
                     }
                 }
             }
         }
     }
-    const std::string md_path = io::join_path(out, "render.md"), csv_path = io::join_path(out, "render.csv");
-    io::write_file_atomic(md_path, [&](std::FILE* f) { io::write_bytes(f, md.data(), md.size(), md_path); });
-    io::write_file_atomic(csv_path, [&](std::FILE* f) { io::write_bytes(f, csv.data(), csv.size(), csv_path); });
-    std::printf("\n%dx%d, %d views around Y, median of %d runs\n\n%s", size, size, views, runs, md.c_str());
+    const std::string md_path = io::join_path(out, "render.md"),
+                      csv_path = io::join_path(out, "render.csv");
+    io::write_file_atomic(md_path,
+                          [&](std::FILE* f) { io::write_bytes(f, md.data(), md.size(), md_path); });
+    io::write_file_atomic(
+        csv_path, [&](std::FILE* f) { io::write_bytes(f, csv.data(), csv.size(), csv_path); });
+    std::printf("\n%dx%d, %d views around Y, median of %d runs\n\n%s", size, size, views, runs,
+                md.c_str());
     return 0;
 }

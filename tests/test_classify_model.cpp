@@ -137,7 +137,7 @@ TEST(ClassifyMaterialTable, MatchesExactEvaluationAtBinCentres) {
 TEST(ClassifyVisibility, RectangleQueries) {
     TransferFunction tf;
     tf.items = {box(0.30, 0.301, 0.5, 0.6, 0.0f, 1.0),  // narrow, between bin centres
-                box(0.7, 0.8, 0, 1, 0.0f, 0.0)};         // transparent: never visible
+                box(0.7, 0.8, 0, 1, 0.0f, 0.0)};        // transparent: never visible
     const Visibility v(tf);
     EXPECT_TRUE(v.any_visible(0.2f, 0.4f, 0.0f, 1.0f));
     EXPECT_TRUE(v.any_visible(0.3005f, 0.3005f, 0.55f, 0.55f));

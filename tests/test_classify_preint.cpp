@@ -33,9 +33,12 @@ static void reference(const DensityProfile& p, double front, double back, double
         const int k = std::min(int(x), bins - 2);
         const double f = x - k;
         const double tau = p.tau[size_t(k)] + f * (p.tau[size_t(k + 1)] - p.tau[size_t(k)]);
-        const double e = p.emission[size_t(k)].r + f * (p.emission[size_t(k + 1)].r - p.emission[size_t(k)].r);
-        const double g = p.emission[size_t(k)].g + f * (p.emission[size_t(k + 1)].g - p.emission[size_t(k)].g);
-        const double dr = p.diffuse[size_t(k)].r + f * (p.diffuse[size_t(k + 1)].r - p.diffuse[size_t(k)].r);
+        const double e =
+            p.emission[size_t(k)].r + f * (p.emission[size_t(k + 1)].r - p.emission[size_t(k)].r);
+        const double g =
+            p.emission[size_t(k)].g + f * (p.emission[size_t(k + 1)].g - p.emission[size_t(k)].g);
+        const double dr =
+            p.diffuse[size_t(k)].r + f * (p.diffuse[size_t(k + 1)].r - p.diffuse[size_t(k)].r);
         const double w = tau * h < 1e-9 ? h : -std::expm1(-tau * h) / tau;
         c[0] += transmittance * e * w;
         c[1] += transmittance * g * w;
@@ -48,7 +51,10 @@ static void reference(const DensityProfile& p, double front, double back, double
 
 TEST(ClassifyPreIntegration, ConstantExtinctionGivesExactAlpha) {
     const DensityProfile p = make_profile(
-        64, [](double) { return 2.5; }, [](double) { return Rgb{1, 1, 1}; });
+        64, [](double) { return 2.5; },
+        [](double) {
+            return Rgb{1, 1, 1};
+        });
     PreIntegrationOptions o;
     o.delta = 0.7;
     const PreIntegrationTable t(p, o);
@@ -61,14 +67,18 @@ TEST(ClassifyPreIntegration, ConstantExtinctionGivesExactAlpha) {
 
 TEST(ClassifyPreIntegration, LinearExtinctionGivesTrapezoidAlpha) {
     const DensityProfile p = make_profile(
-        256, [](double d) { return 4.0 * d; }, [](double) { return Rgb{1, 1, 1}; });
+        256, [](double d) { return 4.0 * d; },
+        [](double) {
+            return Rgb{1, 1, 1};
+        });
     PreIntegrationOptions o;
     o.delta = 1.3;
     const PreIntegrationTable t(p, o);
     for (int i = 0; i < 256; i += 17) {
         for (int j = 0; j < 256; j += 13) {
             const double tf = 4.0 * i / 255.0, tb = 4.0 * j / 255.0;
-            EXPECT_NEAR(t.at(i, j).alpha, 1 - std::exp(-1.3 * (tf + tb) / 2), 1e-6) << i << " " << j;
+            EXPECT_NEAR(t.at(i, j).alpha, 1 - std::exp(-1.3 * (tf + tb) / 2), 1e-6)
+                << i << " " << j;
         }
     }
 }
@@ -88,7 +98,8 @@ TEST(ClassifyPreIntegration, AttenuatedColourMatchesFineReference) {
     PreIntegrationOptions o;
     o.delta = 1.0;
     const PreIntegrationTable t(p, o);
-    const int pairs[][2] = {{0, 63}, {63, 0}, {10, 30}, {30, 10}, {22, 44}, {5, 6}, {40, 41}, {50, 20}};
+    const int pairs[][2] = {{0, 63},  {63, 0}, {10, 30}, {30, 10},
+                            {22, 44}, {5, 6},  {40, 41}, {50, 20}};
     for (const auto& ij : pairs) {
         const double f = ij[0] / 63.0, b = ij[1] / 63.0;
         double alpha, rgb[3];
@@ -103,7 +114,10 @@ TEST(ClassifyPreIntegration, AttenuatedColourMatchesFineReference) {
 
 TEST(ClassifyPreIntegration, DiagonalIsTheLimit) {
     const DensityProfile p = make_profile(
-        128, [](double d) { return 1 + 3 * d * d; }, [](double d) { return Rgb{float(d), 1, 0}; });
+        128, [](double d) { return 1 + 3 * d * d; },
+        [](double d) {
+            return Rgb{float(d), 1, 0};
+        });
     PreIntegrationOptions o;
     o.delta = 0.8;
     const PreIntegrationTable t(p, o);
@@ -120,7 +134,10 @@ TEST(ClassifyPreIntegration, FloatIntegralFunctionsFailAt4096BinsDoubleDoesNot) 
     // Dense material at low densities makes the integral function large; at high densities
     // neighbouring bins then differ by little, which float cannot resolve.
     const DensityProfile p = make_profile(
-        4096, [](double d) { return d < 0.5 ? 5000.0 : 0.7; }, [](double) { return Rgb{1, 1, 1}; });
+        4096, [](double d) { return d < 0.5 ? 5000.0 : 0.7; },
+        [](double) {
+            return Rgb{1, 1, 1};
+        });
     PreIntegrationOptions o;
     o.delta = 2.0;
     o.color = PreIntegrationColor::None;
@@ -141,7 +158,10 @@ TEST(ClassifyPreIntegration, MeanValueModeOverestimatesColour) {
     // Constant tau with alpha = 0.5: the plain mean gives q*delta, the exact colour
     // q*delta*0.5/ln 2 -- the mean is 39 % too bright.
     const DensityProfile p = make_profile(
-        16, [](double) { return std::log(2.0); }, [](double) { return Rgb{1, 1, 1}; });
+        16, [](double) { return std::log(2.0); },
+        [](double) {
+            return Rgb{1, 1, 1};
+        });
     PreIntegrationOptions o;
     o.delta = 1.0;
     const PreIntegrationTable exact(p, o);
@@ -181,9 +201,11 @@ TEST(ClassifyPreIntegration, DiagonalSweepMatchesDirectIntegrationEverywhere) {
                 integrate_segment_profile(p, i / 255.0, j / 255.0, o.delta);
             const PreIntegrated e = t.at(i, j);
             const float got[] = {e.emission.r, e.emission.g, e.diffuse.r, e.specular.b};
-            const float want[] = {direct.emission.r, direct.emission.g, direct.diffuse.r, direct.specular.b};
+            const float want[] = {direct.emission.r, direct.emission.g, direct.diffuse.r,
+                                  direct.specular.b};
             for (int c = 0; c < 4; ++c)
-                worst = std::max(worst, std::fabs(double(got[c]) - want[c]) / std::max(1e-6, double(want[c])));
+                worst = std::max(
+                    worst, std::fabs(double(got[c]) - want[c]) / std::max(1e-6, double(want[c])));
         }
     }
     EXPECT_LT(worst, 1e-5);

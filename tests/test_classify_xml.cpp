@@ -116,23 +116,35 @@ struct BadCase {
 };
 
 static const BadCase kBad[] = {
-    {"unknown element", "<vvis-transfer-function version=\"1\">\n<blob/>\n</vvis-transfer-function>",
-     "line 2, <blob>", "unknown element"},
-    {"unknown child", "<vvis-transfer-function version=\"1\">\n<box>\n<density min=\"0\" max=\"1\"/>\n"
+    {"unknown element",
+     "<vvis-transfer-function version=\"1\">\n<blob/>\n</vvis-transfer-function>", "line 2, <blob>",
+     "unknown element"},
+    {"unknown child",
+     "<vvis-transfer-function version=\"1\">\n<box>\n<density min=\"0\" max=\"1\"/>\n"
      "<colour r=\"1\" g=\"1\" b=\"1\"/>\n</box>\n</vvis-transfer-function>",
      "line 4, <colour>", "unknown element"},
-    {"missing attribute", "<vvis-transfer-function version=\"1\">\n<box>\n<density min=\"0\"/>\n"
-     "</box>\n</vvis-transfer-function>", "line 3, <density>", "missing attribute 'max'"},
-    {"min above max", "<vvis-transfer-function version=\"1\">\n<box>\n<density min=\"0.6\" max=\"0.2\"/>\n"
-     "</box>\n</vvis-transfer-function>", "line 3, <density>", "min must not exceed max"},
-    {"negative absorptivity", "<vvis-transfer-function version=\"1\">\n<box>\n"
-     "<density min=\"0\" max=\"1\"/>\n<absorptivity value=\"-1\"/>\n</box>\n</vvis-transfer-function>",
+    {"missing attribute",
+     "<vvis-transfer-function version=\"1\">\n<box>\n<density min=\"0\"/>\n"
+     "</box>\n</vvis-transfer-function>",
+     "line 3, <density>", "missing attribute 'max'"},
+    {"min above max",
+     "<vvis-transfer-function version=\"1\">\n<box>\n<density min=\"0.6\" max=\"0.2\"/>\n"
+     "</box>\n</vvis-transfer-function>",
+     "line 3, <density>", "min must not exceed max"},
+    {"negative absorptivity",
+     "<vvis-transfer-function version=\"1\">\n<box>\n"
+     "<density min=\"0\" max=\"1\"/>\n<absorptivity "
+     "value=\"-1\"/>\n</box>\n</vvis-transfer-function>",
      "line 4, <absorptivity>", "absorptivity must be >= 0"},
-    {"opacity above one", "<vvis-transfer-function version=\"1\">\n<curve>\n"
-     "<point density=\"0.5\" r=\"1\" g=\"1\" b=\"1\" opacity=\"1.5\"/>\n</curve>\n</vvis-transfer-function>",
+    {"opacity above one",
+     "<vvis-transfer-function version=\"1\">\n<curve>\n"
+     "<point density=\"0.5\" r=\"1\" g=\"1\" b=\"1\" "
+     "opacity=\"1.5\"/>\n</curve>\n</vvis-transfer-function>",
      "line 3, <point>", "must lie in [0, 1]"},
-    {"NaN", "<vvis-transfer-function version=\"1\">\n<box>\n<density min=\"nan\" max=\"1\"/>\n"
-     "</box>\n</vvis-transfer-function>", "line 3, <density>", "finite number"},
+    {"NaN",
+     "<vvis-transfer-function version=\"1\">\n<box>\n<density min=\"nan\" max=\"1\"/>\n"
+     "</box>\n</vvis-transfer-function>",
+     "line 3, <density>", "finite number"},
     {"unknown version", "<vvis-transfer-function version=\"7\">\n</vvis-transfer-function>",
      "line 1, <vvis-transfer-function>", "unknown version '7'"},
     {"missing version", "<vvis-transfer-function>\n</vvis-transfer-function>",
@@ -140,17 +152,22 @@ static const BadCase kBad[] = {
     {"wrong root", "<transfer version=\"1\"/>", "line 1, <transfer>", "root element"},
     {"not XML", "<vvis-transfer-function version=\"1\">\n<box>\n</vvis-transfer-function>",
      "line 3", "XML does not parse"},
-    {"unknown attribute", "<vvis-transfer-function version=\"1\">\n<box colour=\"red\">\n"
+    {"unknown attribute",
+     "<vvis-transfer-function version=\"1\">\n<box colour=\"red\">\n"
      "<density min=\"0\" max=\"1\"/>\n</box>\n</vvis-transfer-function>",
      "line 2, <box>", "unknown attribute 'colour'"},
-    {"unsorted points", "<vvis-transfer-function version=\"1\">\n<curve>\n"
+    {"unsorted points",
+     "<vvis-transfer-function version=\"1\">\n<curve>\n"
      "<point density=\"0.5\" r=\"1\" g=\"1\" b=\"1\" opacity=\"0.5\"/>\n"
-     "<point density=\"0.2\" r=\"1\" g=\"1\" b=\"1\" opacity=\"0.5\"/>\n</curve>\n</vvis-transfer-function>",
+     "<point density=\"0.2\" r=\"1\" g=\"1\" b=\"1\" "
+     "opacity=\"0.5\"/>\n</curve>\n</vvis-transfer-function>",
      "line 4, <point>", "sorted"},
-    {"bad boolean", "<vvis-transfer-function version=\"1\">\n<box enabled=\"yes\">\n"
-     "<density min=\"0\" max=\"1\"/>\n</box>\n</vvis-transfer-function>", "line 2, <box>",
-     "true or false"},
-    {"empty curve", "<vvis-transfer-function version=\"1\">\n<curve>\n</curve>\n</vvis-transfer-function>",
+    {"bad boolean",
+     "<vvis-transfer-function version=\"1\">\n<box enabled=\"yes\">\n"
+     "<density min=\"0\" max=\"1\"/>\n</box>\n</vvis-transfer-function>",
+     "line 2, <box>", "true or false"},
+    {"empty curve",
+     "<vvis-transfer-function version=\"1\">\n<curve>\n</curve>\n</vvis-transfer-function>",
      "line 2, <curve>", "at least one"},
 };
 

@@ -19,7 +19,9 @@ using test::run_vvis;
 using test::shared_data;
 using test::TempDir;
 
-std::string quoted(const std::string& s) { return "'" + s + "'"; }
+std::string quoted(const std::string& s) {
+    return "'" + s + "'";
+}
 
 // What `vvis info` must print for each shared volume (../shared/data/README.md).
 struct InfoCase {
@@ -43,13 +45,17 @@ TEST(Cli, InfoMatchesTheDataReadme) {
         const test::RunResult r = run_vvis("info " + quoted(shared_data(c.file)));
         ASSERT_EQ(r.status, 0) << c.file << "\n" << r.output;
         EXPECT_NE(r.output.find(std::string("dimensions:    ") + c.dims), std::string::npos)
-            << c.file << "\n" << r.output;
+            << c.file << "\n"
+            << r.output;
         EXPECT_NE(r.output.find(std::string("voxel type:    ") + c.type), std::string::npos)
-            << c.file << "\n" << r.output;
+            << c.file << "\n"
+            << r.output;
         EXPECT_NE(r.output.find(std::string("spacing:       ") + c.spacing), std::string::npos)
-            << c.file << "\n" << r.output;
+            << c.file << "\n"
+            << r.output;
     }
-    const test::RunResult sample = run_vvis("info " + quoted(test::source_path("data/brainsmall.dat")));
+    const test::RunResult sample =
+        run_vvis("info " + quoted(test::source_path("data/brainsmall.dat")));
     EXPECT_EQ(sample.status, 0);
     EXPECT_NE(sample.output.find("value range:   0 .. 202"), std::string::npos) << sample.output;
     const test::RunResult spaced =
@@ -71,8 +77,10 @@ void write_slice(const std::string& path, int w, int h, int bits, int z) {
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
             const unsigned v = unsigned(x * 7 + y * 13 + z * 1000 + 3);
-            if (bits == 8) data[size_t(y) * w + x] = uint8_t(v);
-            else reinterpret_cast<uint16_t*>(data.data())[size_t(y) * w + x] = uint16_t(v);
+            if (bits == 8)
+                data[size_t(y) * w + x] = uint8_t(v);
+            else
+                reinterpret_cast<uint16_t*>(data.data())[size_t(y) * w + x] = uint16_t(v);
         }
     ASSERT_GE(TIFFWriteEncodedStrip(tif, 0, data.data(), tmsize_t(data.size())), 0);
     TIFFClose(tif);
@@ -87,10 +95,12 @@ TEST(Cli, TiffSeriesConvertsToDatNrrdNiftiWithIdenticalVoxels) {
             write_slice(name, 20, 9, bits, z);
             inputs += " " + quoted(name);
         }
-        const Volume series = read_volume(dir.file("slice*.tif"), ReadOptions{Spacing{0.5, 0.5, 2}, ""});
+        const Volume series =
+            read_volume(dir.file("slice*.tif"), ReadOptions{Spacing{0.5, 0.5, 2}, ""});
         ASSERT_EQ(series.dims(), (Dims{20, 9, 11}));
         // Natural order: voxel (0,0,z) holds slice z+1's value.
-        EXPECT_EQ(series.stored_value(series.index(0, 0, 1)), double((2 * 1000 + 3) & (bits == 8 ? 0xff : 0xffff)));
+        EXPECT_EQ(series.stored_value(series.index(0, 0, 1)),
+                  double((2 * 1000 + 3) & (bits == 8 ? 0xff : 0xffff)));
         for (const char* out : {"v.dat", "v.nrrd", "v.nii.gz"}) {
             const test::RunResult r =
                 run_vvis("convert" + inputs + " --spacing 0.5,0.5,2 -o " + quoted(dir.file(out)));
@@ -103,8 +113,8 @@ TEST(Cli, TiffSeriesConvertsToDatNrrdNiftiWithIdenticalVoxels) {
             EXPECT_EQ(std::memcmp(back.bytes(), series.bytes(), back.byte_count()), 0) << out;
         }
         // A quoted glob works as well as the shell's expansion.
-        const test::RunResult g =
-            run_vvis("convert " + quoted(dir.file("slice*.tif")) + " -o " + quoted(dir.file("g.nrrd")));
+        const test::RunResult g = run_vvis("convert " + quoted(dir.file("slice*.tif")) + " -o " +
+                                           quoted(dir.file("g.nrrd")));
         ASSERT_EQ(g.status, 0) << g.output;
         const Volume glob = read_volume(dir.file("g.nrrd"));
         EXPECT_EQ(std::memcmp(glob.bytes(), series.bytes(), glob.byte_count()), 0);
@@ -143,30 +153,32 @@ struct BadCase {
     const char* name;
     const char* header_name;  // file written into the temp folder ("" = none)
     const char* header;
-    const char* data_name;    // raw data file written beside it ("" = none)
+    const char* data_name;  // raw data file written beside it ("" = none)
     size_t data_bytes;
-    const char* field;        // expected in the message
+    const char* field;  // expected in the message
 };
 
 TEST(Cli, BadInputExitsWithStatus2NamingFileAndField) {
     const BadCase cases[] = {
-        {"missing raw", "a.dat", "ObjectFileName: gone.raw\nResolution: 4 4 4\nFormat: UCHAR\n", "", 0,
-         "gone.raw"},
+        {"missing raw", "a.dat", "ObjectFileName: gone.raw\nResolution: 4 4 4\nFormat: UCHAR\n", "",
+         0, "gone.raw"},
         {"truncated raw", "b.dat", "ObjectFileName: b.raw\nResolution: 4 4 4\nFormat: UCHAR\n",
          "b.raw", 10, "b.raw"},
         {"two numbers", "c.dat", "ObjectFileName: c.raw\nResolution: 256 256\nFormat: UCHAR\n",
          "c.raw", 64, "Resolution"},
-        {"zero", "d.dat", "ObjectFileName: d.raw\nResolution: 4 0 4\nFormat: UCHAR\n", "d.raw",
+        {"zero", "d.dat", "ObjectFileName: d.raw\nResolution: 4 0 4\nFormat: UCHAR\n", "d.raw", 64,
+         "Resolution"},
+        {"negative", "e.dat", "ObjectFileName: e.raw\nResolution: 4 -4 4\nFormat: UCHAR\n", "e.raw",
          64, "Resolution"},
-        {"negative", "e.dat", "ObjectFileName: e.raw\nResolution: 4 -4 4\nFormat: UCHAR\n",
-         "e.raw", 64, "Resolution"},
         {"overflow", "f.dat",
          "ObjectFileName: f.raw\nResolution: 4000000000 4000000000 4000000000\nFormat: UCHAR\n",
          "f.raw", 64, "Resolution"},
         {"unknown Format", "g.dat", "ObjectFileName: g.raw\nResolution: 4 4 4\nFormat: COMPLEX\n",
          "g.raw", 64, "Format"},
         {"unknown data=", "h.fld",
-         "# AVS\nndim=3\ndim1=4\ndim2=4\ndim3=4\nnspace=3\nveclen=1\ndata=double\nfield=uniform\n\f\f",
+         "# "
+         "AVS\nndim=3\ndim1=4\ndim2=4\ndim3=4\nnspace=3\nveclen=1\ndata=double\nfield="
+         "uniform\n\f\f",
          "", 0, "data"},
         {"NRRD encoding", "i.nrrd",
          "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4 4 4\nencoding: bzip2\n\n", "", 0,
@@ -237,8 +249,9 @@ TEST(Cli, BadArgumentsExitWith2) {
 TEST(Cli, TfSuggestFindsBothBoundariesOfNestedSpheres) {
     TempDir dir;
     write_volume(test::nested_spheres_volume(), dir.file("spheres.nrrd"));
-    const test::RunResult r = run_vvis("tf suggest --count 2 --bins 64 " + quoted(dir.file("spheres.nrrd")) +
-                                       " --write-tf " + quoted(dir.file("auto.xml")));
+    const test::RunResult r =
+        run_vvis("tf suggest --count 2 --bins 64 " + quoted(dir.file("spheres.nrrd")) +
+                 " --write-tf " + quoted(dir.file("auto.xml")));
     ASSERT_EQ(r.status, 0) << r.output;
     // Rows "rank isovalue stored density score": both boundaries within one bin (200/64).
     std::istringstream lines(r.output);
@@ -258,7 +271,8 @@ TEST(Cli, TfSuggestFindsBothBoundariesOfNestedSpheres) {
     EXPECT_NEAR(values[1], 150, 200.0 / 64) << r.output;
     const test::RunResult v = run_vvis("tf validate " + quoted(dir.file("auto.xml")));
     EXPECT_EQ(v.status, 0) << v.output;
-    test::write_text(dir.file("bad.xml"), "<vvis-transfer-function version=\"1\">\n<blob/>\n</vvis-transfer-function>");
+    test::write_text(dir.file("bad.xml"),
+                     "<vvis-transfer-function version=\"1\">\n<blob/>\n</vvis-transfer-function>");
     const test::RunResult bad = run_vvis("tf validate " + quoted(dir.file("bad.xml")));
     EXPECT_EQ(bad.status, 2);
     EXPECT_NE(bad.output.find("bad.xml: line 2, <blob>"), std::string::npos) << bad.output;
@@ -267,9 +281,10 @@ TEST(Cli, TfSuggestFindsBothBoundariesOfNestedSpheres) {
 
 TEST(Cli, ConvertRefusesToOverwriteItsInput) {
     TempDir dir;
-    ASSERT_EQ(run_vvis("convert " + quoted(shared_data("nut.nhdr")) + " -o " + quoted(dir.file("n.nrrd")))
-                  .status,
-              0);
+    ASSERT_EQ(
+        run_vvis("convert " + quoted(shared_data("nut.nhdr")) + " -o " + quoted(dir.file("n.nrrd")))
+            .status,
+        0);
     const test::RunResult r =
         run_vvis("convert " + quoted(dir.file("n.nrrd")) + " -o " + quoted(dir.file("n.nrrd")));
     EXPECT_EQ(r.status, 2);

@@ -14,7 +14,9 @@ namespace {
 using test::run_vvis;
 using test::TempDir;
 
-std::string q(const std::string& s) { return "'" + s + "'"; }
+std::string q(const std::string& s) {
+    return "'" + s + "'";
+}
 const std::string kSample = "'" + std::string(VVIS_SOURCE_DIR) + "/data/brainsmall.dat'";
 
 std::string read_text(const std::string& path) {
@@ -26,8 +28,9 @@ std::string read_text(const std::string& path) {
 
 TEST(CliRender, RendersAnImageAndStats) {
     TempDir dir;
-    const test::RunResult r = run_vvis("render " + kSample + " -o " + q(dir.file("a.png")) +
-                                       " --renderer raycast-1 --size 40x30 --stats " + q(dir.file("s.json")));
+    const test::RunResult r =
+        run_vvis("render " + kSample + " -o " + q(dir.file("a.png")) +
+                 " --renderer raycast-1 --size 40x30 --stats " + q(dir.file("s.json")));
     ASSERT_EQ(r.status, 0) << r.output;
     const Image img = read_image(dir.file("a.png"));
     EXPECT_EQ(img.width, 40);
@@ -36,16 +39,17 @@ TEST(CliRender, RendersAnImageAndStats) {
     for (size_t i = 3; i < img.rgba.size(); i += 4) alpha += img.rgba[i];
     EXPECT_GT(alpha, 1.0) << "the head must show";
     const std::string json = read_text(dir.file("s.json"));
-    for (const char* key : {"\"renderer\": \"raycast-1\"", "\"setup_ms\"", "\"frames\"", "\"azimuth\"", "\"ms\"",
-                            "\"samples\"", "\"bricks_skipped\"", "\"rays_terminated\""})
+    for (const char* key :
+         {"\"renderer\": \"raycast-1\"", "\"setup_ms\"", "\"frames\"", "\"azimuth\"", "\"ms\"",
+          "\"samples\"", "\"bricks_skipped\"", "\"rays_terminated\""})
         EXPECT_NE(json.find(key), std::string::npos) << key << "\n" << json;
 }
 
 TEST(CliRender, TurntableWritesNumberedFrames) {
     TempDir dir;
-    const test::RunResult r = run_vvis("render " + kSample + " -o " + q(dir.file("t.png")) +
-                                       " --renderer mip --size 16x16 --turntable 4 --azimuth 10 --stats " +
-                                       q(dir.file("t.json")));
+    const test::RunResult r = run_vvis(
+        "render " + kSample + " -o " + q(dir.file("t.png")) +
+        " --renderer mip --size 16x16 --turntable 4 --azimuth 10 --stats " + q(dir.file("t.json")));
     ASSERT_EQ(r.status, 0) << r.output;
     for (const char* f : {"t-000.png", "t-001.png", "t-002.png", "t-003.png"})
         EXPECT_EQ(read_image(dir.file(f)).width, 16) << f;
@@ -56,7 +60,8 @@ TEST(CliRender, TurntableWritesNumberedFrames) {
 
 TEST(CliRender, PreviewAndTiffOutput) {
     TempDir dir;
-    ASSERT_EQ(run_vvis("render " + kSample + " -o " + q(dir.file("p.tif")) + " --size 24x24 --preview --bits 16")
+    ASSERT_EQ(run_vvis("render " + kSample + " -o " + q(dir.file("p.tif")) +
+                       " --size 24x24 --preview --bits 16")
                   .status,
               0);
     EXPECT_EQ(read_image(dir.file("p.tif")).width, 24);
@@ -64,12 +69,18 @@ TEST(CliRender, PreviewAndTiffOutput) {
 
 TEST(CliRender, CompareReportsIdenticalAndDifferentImages) {
     TempDir dir;
-    ASSERT_EQ(run_vvis("render " + kSample + " -o " + q(dir.file("a.png")) + " --size 20x20").status, 0);
-    ASSERT_EQ(run_vvis("render " + kSample + " -o " + q(dir.file("b.png")) + " --size 20x20 --azimuth 90").status, 0);
-    const test::RunResult same = run_vvis("compare " + q(dir.file("a.png")) + " " + q(dir.file("a.png")));
+    ASSERT_EQ(
+        run_vvis("render " + kSample + " -o " + q(dir.file("a.png")) + " --size 20x20").status, 0);
+    ASSERT_EQ(
+        run_vvis("render " + kSample + " -o " + q(dir.file("b.png")) + " --size 20x20 --azimuth 90")
+            .status,
+        0);
+    const test::RunResult same =
+        run_vvis("compare " + q(dir.file("a.png")) + " " + q(dir.file("a.png")));
     EXPECT_EQ(same.status, 0);
     EXPECT_NE(same.output.find("rmse 0"), std::string::npos) << same.output;
-    const test::RunResult other = run_vvis("compare " + q(dir.file("a.png")) + " " + q(dir.file("b.png")));
+    const test::RunResult other =
+        run_vvis("compare " + q(dir.file("a.png")) + " " + q(dir.file("b.png")));
     EXPECT_EQ(other.status, 0);
     EXPECT_EQ(other.output.find("rmse 0\n"), std::string::npos) << other.output;
 }
@@ -79,7 +90,8 @@ TEST(CliRender, BadOptionsExitWith2) {
     const std::string out = " -o " + q(dir.file("x.png"));
     const test::RunResult unknown = run_vvis("render " + kSample + out + " --renderer raycast-9");
     EXPECT_EQ(unknown.status, 2);
-    EXPECT_NE(unknown.output.find("raycast-2"), std::string::npos) << "lists the known renderers\n" << unknown.output;
+    EXPECT_NE(unknown.output.find("raycast-2"), std::string::npos) << "lists the known renderers\n"
+                                                                   << unknown.output;
     EXPECT_EQ(run_vvis("render " + kSample + out + " --step 0").status, 2);
     EXPECT_EQ(run_vvis("render " + kSample + out + " --size 0x10").status, 2);
     EXPECT_EQ(run_vvis("render " + kSample + out + " --interp sinc").status, 2);
@@ -93,8 +105,9 @@ TEST(CliRender, BadOptionsExitWith2) {
 
 TEST(CliRender, BenchWritesTheTable) {
     TempDir dir;
-    const test::RunResult r = run_vvis("bench " + kSample + " --out " + q(dir.path()) +
-                                       " --size 24x24 --runs 1 --renderers raycast-1,raycast-2,mip");
+    const test::RunResult r =
+        run_vvis("bench " + kSample + " --out " + q(dir.path()) +
+                 " --size 24x24 --runs 1 --renderers raycast-1,raycast-2,mip");
     ASSERT_EQ(r.status, 0) << r.output;
     const std::string md = read_text(dir.file("renderers.md"));
     EXPECT_NE(md.find("| raycast-2 |"), std::string::npos) << md;

@@ -64,7 +64,8 @@ TEST(CpuRender, ErrorFallsAsTheStepHalves) {
     Volume v = make_ramp({17, 17, 65}, VoxelType::Float32, {1, 1, 1}, 0, 0, 1.0);
     TransferFunction tf;
     for (int i = 0; i < 8; ++i)
-        tf.items.push_back(box_item(i / 8.0, (i + 1) / 8.0, {0.05f * i, 0.1f, 0.3f}, 0.02 * (i + 1)));
+        tf.items.push_back(
+            box_item(i / 8.0, (i + 1) / 8.0, {0.05f * i, 0.1f, 0.3f}, 0.02 * (i + 1)));
     const Scene scene = prepare_scene(v, tf);
     RenderSettings s;
     s.termination_threshold = 1;
@@ -180,7 +181,8 @@ TEST(CpuRender, ImagesDoNotDependOnTheThreadCount) {
             two = render(name, scene, view, s);
         }
         ASSERT_EQ(one.rgba.size(), two.rgba.size());
-        EXPECT_EQ(std::memcmp(one.rgba.data(), two.rgba.data(), one.rgba.size() * sizeof(float)), 0) << name;
+        EXPECT_EQ(std::memcmp(one.rgba.data(), two.rgba.data(), one.rgba.size() * sizeof(float)), 0)
+            << name;
     }
 }
 
@@ -196,7 +198,8 @@ TEST(CpuRender, SkippingChangesTheWorkNotTheImage) {
     RenderSettings s;
     s.step = 0.7;
     s.hit_threshold = 0.3;
-    for (const char* name : {"raycast-1", "raycast-2", "raycast-preint", "first-hit", "reference"}) {
+    for (const char* name :
+         {"raycast-1", "raycast-2", "raycast-preint", "first-hit", "reference"}) {
         RenderStats with, without;
         s.empty_space_skipping = true;
         const Image a = render(name, scene, view, s, &with);
@@ -324,7 +327,8 @@ TEST(CpuRender, SkippingIsExactForLowGradientItemsBetweenOppositeGradients) {
     Volume v({32, 32, 32}, VoxelType::UInt8);
     for (int k = 0; k < 32; ++k)
         for (int j = 0; j < 32; ++j)
-            for (int i = 0; i < 32; ++i) v.voxels<uint8_t>()[v.index(i, j, k)] = ((i / 2) % 2) ? 255 : 0;
+            for (int i = 0; i < 32; ++i)
+                v.voxels<uint8_t>()[v.index(i, j, k)] = ((i / 2) % 2) ? 255 : 0;
     v.update_value_range();
     TransferFunction tf;
     TfItem it = box_item(0.0, 1.0, {0.3f, 0.3f, 0.3f}, 0.5);

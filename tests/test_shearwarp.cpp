@@ -11,9 +11,9 @@
 #include "core/generators.h"
 #include "core/metrics.h"
 #include "cpu/registry.h"
-#include "render_test_util.h"
 #include "cpu/shearwarp.h"
 #include "cpu/shearwarp_rle.h"
+#include "render_test_util.h"
 
 namespace vvis {
 namespace {

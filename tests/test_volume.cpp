@@ -83,9 +83,9 @@ TEST(Volume, CheckedCountRefusesOverflowAndNonPositive) {
                  InputError);
     EXPECT_THROW(checked_voxel_count({0, 1, 1}, VoxelType::UInt8, "f", "dims"), InputError);
     EXPECT_THROW(checked_voxel_count({-5, 1, 1}, VoxelType::UInt8, "f", "dims"), InputError);
-    EXPECT_THROW(checked_voxel_count({int64_t(1) << 62, int64_t(1) << 62, 4}, VoxelType::UInt8,
-                                     "f", "dims"),
-                 InputError);
+    EXPECT_THROW(
+        checked_voxel_count({int64_t(1) << 62, int64_t(1) << 62, 4}, VoxelType::UInt8, "f", "dims"),
+        InputError);
     try {
         checked_voxel_count({100000, 100000, 100000}, VoxelType::UInt8, "head.dat", "Resolution");
         FAIL();

@@ -52,7 +52,8 @@ void run(const BenchOptions& o) {
     }
     for (const std::string& n : names) create_renderer(n);  // unknown names fail here
     const Volume v = read_volume(o.files, to_read_options(o.input));
-    TransferFunction tf = o.tf.empty() ? automatic_transfer_function(v) : load_transfer_function(o.tf);
+    TransferFunction tf =
+        o.tf.empty() ? automatic_transfer_function(v) : load_transfer_function(o.tf);
     RenderSettings s;
     s.step = o.step;
     const std::vector<IsovalueSuggestion> best = suggest_isovalues(v, 1);
@@ -75,11 +76,13 @@ void run(const BenchOptions& o) {
     std::string md = "| renderer | median ms (" + std::to_string(o.runs) +
                      " runs) | PSNR dB vs reference | RMSE | max abs | samples | bricks skipped | "
                      "rays terminated |\n|---|---|---|---|---|---|---|---|\n";
-    std::string csv = "renderer,median_ms,psnr_db,rmse,max_abs,samples,bricks_skipped,rays_terminated\n";
+    std::string csv =
+        "renderer,median_ms,psnr_db,rmse,max_abs,samples,bricks_skipped,rays_terminated\n";
     char line[512];
-    std::snprintf(line, sizeof line, "| reference | %.1f (1 run) | - | - | - | %lld | %lld | %lld |\n",
-                  ref_stats.total_ms, (long long)ref_stats.samples, (long long)ref_stats.bricks_skipped,
-                  (long long)ref_stats.rays_terminated);
+    std::snprintf(line, sizeof line,
+                  "| reference | %.1f (1 run) | - | - | - | %lld | %lld | %lld |\n",
+                  ref_stats.total_ms, (long long)ref_stats.samples,
+                  (long long)ref_stats.bricks_skipped, (long long)ref_stats.rays_terminated);
     md += line;
     size_t done = 0;
     for (const std::string& name : names) {
@@ -97,26 +100,31 @@ void run(const BenchOptions& o) {
         write_image(image, io::join_path(o.out, name + ".png"));
         const ImageError e = compare_images(image, reference);
         // mip, minip, xray, first-hit and iso show other quantities than the optical model.
-        const bool comparable =
-            name == "raycast-1" || name == "raycast-2" || name == "raycast-preint" || name == "shearwarp";
+        const bool comparable = name == "raycast-1" || name == "raycast-2" ||
+                                name == "raycast-preint" || name == "shearwarp";
         if (comparable)
-            std::snprintf(line, sizeof line, "| %s | %.1f | %.2f | %.5f | %.4f | %lld | %lld | %lld |\n",
-                          name.c_str(), median(ms), e.psnr, e.rmse, e.max_abs, (long long)st.samples,
+            std::snprintf(line, sizeof line,
+                          "| %s | %.1f | %.2f | %.5f | %.4f | %lld | %lld | %lld |\n", name.c_str(),
+                          median(ms), e.psnr, e.rmse, e.max_abs, (long long)st.samples,
                           (long long)st.bricks_skipped, (long long)st.rays_terminated);
         else
-            std::snprintf(line, sizeof line, "| %s | %.1f | (other quantity) | - | - | %lld | %lld | %lld |\n",
-                          name.c_str(), median(ms), (long long)st.samples, (long long)st.bricks_skipped,
-                          (long long)st.rays_terminated);
+            std::snprintf(line, sizeof line,
+                          "| %s | %.1f | (other quantity) | - | - | %lld | %lld | %lld |\n",
+                          name.c_str(), median(ms), (long long)st.samples,
+                          (long long)st.bricks_skipped, (long long)st.rays_terminated);
         md += line;
-        std::snprintf(line, sizeof line, "%s,%.3f,%.3f,%.6f,%.6f,%lld,%lld,%lld\n", name.c_str(), median(ms),
-                      comparable ? e.psnr : NAN, comparable ? e.rmse : NAN, comparable ? e.max_abs : NAN,
-                      (long long)st.samples, (long long)st.bricks_skipped, (long long)st.rays_terminated);
+        std::snprintf(line, sizeof line, "%s,%.3f,%.3f,%.6f,%.6f,%lld,%lld,%lld\n", name.c_str(),
+                      median(ms), comparable ? e.psnr : NAN, comparable ? e.rmse : NAN,
+                      comparable ? e.max_abs : NAN, (long long)st.samples,
+                      (long long)st.bricks_skipped, (long long)st.rays_terminated);
         csv += line;
     }
     const std::string md_path = io::join_path(o.out, "renderers.md");
     const std::string csv_path = io::join_path(o.out, "renderers.csv");
-    io::write_file_atomic(md_path, [&](std::FILE* f) { io::write_bytes(f, md.data(), md.size(), md_path); });
-    io::write_file_atomic(csv_path, [&](std::FILE* f) { io::write_bytes(f, csv.data(), csv.size(), csv_path); });
+    io::write_file_atomic(md_path,
+                          [&](std::FILE* f) { io::write_bytes(f, md.data(), md.size(), md_path); });
+    io::write_file_atomic(
+        csv_path, [&](std::FILE* f) { io::write_bytes(f, csv.data(), csv.size(), csv_path); });
     std::printf("%s %dx%d, step %g, %d threads:\n\n%s\n", v.source.c_str(), width, height, o.step,
                 ref_stats.threads, md.c_str());
 }
@@ -126,8 +134,9 @@ void run(const BenchOptions& o) {
 void add_bench_command(CLI::App& app) {
     auto o = std::make_shared<BenchOptions>();
     auto* cmd = app.add_subcommand(
-        "bench", "run time against error: every CPU renderer on one view, median of --runs, PSNR "
-                 "against reference; images and renderers.md/.csv into --out");
+        "bench",
+        "run time against error: every CPU renderer on one view, median of --runs, PSNR "
+        "against reference; images and renderers.md/.csv into --out");
     cmd->add_option("FILE", o->files, "volume file")->required();
     cmd->add_option("--tf", o->tf, "transfer function XML (default: automatic)");
     cmd->add_option("--out", o->out, "output folder (default out)");
@@ -136,7 +145,8 @@ void add_bench_command(CLI::App& app) {
     cmd->add_option("--runs", o->runs, "runs per renderer; the median is reported (default 5)");
     cmd->add_option("--azimuth", o->azimuth, "degrees");
     cmd->add_option("--elevation", o->elevation, "degrees");
-    cmd->add_option("--renderers", o->renderers, "comma-separated subset (default: all CPU renderers)");
+    cmd->add_option("--renderers", o->renderers,
+                    "comma-separated subset (default: all CPU renderers)");
     add_input_options(*cmd, o->input);
     cmd->callback([o]() { run(*o); });
 }

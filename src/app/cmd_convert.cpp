@@ -10,9 +10,10 @@
 namespace vvis::app {
 
 void add_convert_command(CLI::App& app) {
-    auto* cmd = app.add_subcommand(
-        "convert", "convert a volume (or a TIFF series: several files, a glob, or one "
-                   "multi-page TIFF) to the format of OUT's extension");
+    auto* cmd =
+        app.add_subcommand("convert",
+                           "convert a volume (or a TIFF series: several files, a glob, or one "
+                           "multi-page TIFF) to the format of OUT's extension");
     auto files = std::make_shared<std::vector<std::string>>();
     auto input = std::make_shared<InputOptions>();
     auto out = std::make_shared<std::string>();
@@ -39,8 +40,8 @@ void add_convert_command(CLI::App& app) {
             if (v.value_max() >= double(uint32_t(1) << *bits))
                 throw InputError(*out, "--bits",
                                  "the data holds values up to " +
-                                     std::to_string(int64_t(v.value_max())) +
-                                     ", more than " + std::to_string(*bits) + " bits");
+                                     std::to_string(int64_t(v.value_max())) + ", more than " +
+                                     std::to_string(*bits) + " bits");
             v.set_bits_stored(*bits);
         }
         const auto t1 = std::chrono::steady_clock::now();

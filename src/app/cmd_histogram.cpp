@@ -12,9 +12,10 @@
 namespace vvis::app {
 
 void add_histogram_command(CLI::App& app) {
-    auto* cmd = app.add_subcommand(
-        "histogram", "write the density histogram (or --2d: density x sqrt gradient length, "
-                     "log count) as a PNG picture or CSV numbers, by OUT's extension");
+    auto* cmd =
+        app.add_subcommand("histogram",
+                           "write the density histogram (or --2d: density x sqrt gradient length, "
+                           "log count) as a PNG picture or CSV numbers, by OUT's extension");
     auto files = std::make_shared<std::vector<std::string>>();
     auto input = std::make_shared<InputOptions>();
     auto out = std::make_shared<std::string>();
@@ -42,16 +43,20 @@ void add_histogram_command(CLI::App& app) {
         if (*two_d) {
             const GradientField g = compute_gradients(v);
             const Histogram2D h = compute_histogram_2d(v, g, *bins, *bins);
-            if (out_kind == 'p') write_histogram_2d_png(h, *out);
-            else write_histogram_2d_csv(h, *out);
+            if (out_kind == 'p')
+                write_histogram_2d_png(h, *out);
+            else
+                write_histogram_2d_csv(h, *out);
             if (!csv->empty()) write_histogram_2d_csv(h, *csv);
             std::printf("%s: 2D histogram %d x %d of %lld voxels, max gradient length %g -> %s\n",
-                        v.source.c_str(), *bins, *bins, (long long)h.total,
-                        double(h.gradient_max), out->c_str());
+                        v.source.c_str(), *bins, *bins, (long long)h.total, double(h.gradient_max),
+                        out->c_str());
         } else {
             const Histogram1D h = compute_histogram(v, *bins);
-            if (out_kind == 'p') write_histogram_png(h, *out, !*linear);
-            else write_histogram_csv(h, *out);
+            if (out_kind == 'p')
+                write_histogram_png(h, *out, !*linear);
+            else
+                write_histogram_csv(h, *out);
             if (!csv->empty()) write_histogram_csv(h, *csv);
             std::printf("%s: histogram of %lld voxels in %d bins -> %s\n", v.source.c_str(),
                         (long long)h.total, *bins, out->c_str());

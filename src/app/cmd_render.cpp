@@ -61,41 +61,47 @@ void write_stats(const std::string& path, const RenderOptions& o, double setup_m
                  const std::vector<std::pair<double, RenderStats>>& frames) {
     std::string j = "{\n  \"renderer\": \"" + o.renderer + "\",\n";
     char buf[512];
-    std::snprintf(buf, sizeof buf, "  \"setup_ms\": %.3f,\n  \"width\": %s,\n  \"frames\": [\n", setup_ms,
-                  o.size.substr(0, o.size.find('x')).c_str());
+    std::snprintf(buf, sizeof buf, "  \"setup_ms\": %.3f,\n  \"width\": %s,\n  \"frames\": [\n",
+                  setup_ms, o.size.substr(0, o.size.find('x')).c_str());
     j += buf;
     for (size_t i = 0; i < frames.size(); ++i) {
         const RenderStats& s = frames[i].second;
-        std::snprintf(buf, sizeof buf,
-                      "    {\"azimuth\": %.6g, \"ms\": %.3f, \"setup_ms\": %.3f, \"classify_ms\": %.3f, "
-                      "\"rays_ms\": %.3f, \"rays\": %lld, \"samples\": %lld, \"bricks_skipped\": %lld, "
-                      "\"rays_terminated\": %lld, \"threads\": %d}%s\n",
-                      frames[i].first, s.total_ms, s.setup_ms, s.classify_ms, s.render_ms,
-                      (long long)s.rays, (long long)s.samples, (long long)s.bricks_skipped,
-                      (long long)s.rays_terminated, s.threads, i + 1 < frames.size() ? "," : "");
+        std::snprintf(
+            buf, sizeof buf,
+            "    {\"azimuth\": %.6g, \"ms\": %.3f, \"setup_ms\": %.3f, \"classify_ms\": %.3f, "
+            "\"rays_ms\": %.3f, \"rays\": %lld, \"samples\": %lld, \"bricks_skipped\": %lld, "
+            "\"rays_terminated\": %lld, \"threads\": %d}%s\n",
+            frames[i].first, s.total_ms, s.setup_ms, s.classify_ms, s.render_ms, (long long)s.rays,
+            (long long)s.samples, (long long)s.bricks_skipped, (long long)s.rays_terminated,
+            s.threads, i + 1 < frames.size() ? "," : "");
         j += buf;
     }
     j += "  ]\n}\n";
-    io::write_file_atomic(path, [&](std::FILE* f) { io::write_bytes(f, j.data(), j.size(), path); });
+    io::write_file_atomic(path,
+                          [&](std::FILE* f) { io::write_bytes(f, j.data(), j.size(), path); });
 }
 
 void run(const RenderOptions& o) {
     if (o.backend != "cpu")
         throw InputError("command line", "--backend",
-                         "'" + o.backend + "' is not available yet: the GL back ends (egl, osmesa) "
-                         "come with the GL renderers; this build renders on the CPU only");
+                         "'" + o.backend +
+                             "' is not available yet: the GL back ends (egl, osmesa) "
+                             "come with the GL renderers; this build renders on the CPU only");
     int width = 0, height = 0;
     if (std::sscanf(o.size.c_str(), "%dx%d", &width, &height) != 2 || width < 1 || height < 1 ||
         width > 16384 || height > 16384)
-        throw InputError("command line", "--size", "needs WxH with 1 <= W, H <= 16384, got '" + o.size + "'");
-    if (!io::iends_with(o.out, ".png") && !io::iends_with(o.out, ".tif") && !io::iends_with(o.out, ".tiff"))
+        throw InputError("command line", "--size",
+                         "needs WxH with 1 <= W, H <= 16384, got '" + o.size + "'");
+    if (!io::iends_with(o.out, ".png") && !io::iends_with(o.out, ".tif") &&
+        !io::iends_with(o.out, ".tiff"))
         throw InputError(o.out, "--output", "needs a .png, .tif or .tiff file name");
     if (o.bits != 8 && !(o.bits == 16 && !io::iends_with(o.out, ".png")))
         throw InputError(o.out, "--bits", "PNG is written with 8 bits; TIFF with 8 or 16");
     RenderSettings s;
     s.step = o.step;
     if (!parse_interpolation(o.interp, &s.interpolation))
-        throw InputError("command line", "--interp", "must be nearest, linear or cubic, got '" + o.interp + "'");
+        throw InputError("command line", "--interp",
+                         "must be nearest, linear or cubic, got '" + o.interp + "'");
     s.termination_threshold = o.termination;
     s.empty_space_skipping = !o.no_skipping;
     s.brightness = o.brightness;
@@ -104,11 +110,13 @@ void run(const RenderOptions& o) {
     s.validate();
     std::unique_ptr<tbb::global_control> limit;
     if (o.threads > 0)
-        limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, size_t(o.threads));
+        limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                      size_t(o.threads));
 
     const auto t0 = std::chrono::steady_clock::now();
     const Volume v = read_volume(o.files, to_read_options(o.input));
-    TransferFunction tf = o.tf.empty() ? automatic_transfer_function(v) : load_transfer_function(o.tf);
+    TransferFunction tf =
+        o.tf.empty() ? automatic_transfer_function(v) : load_transfer_function(o.tf);
     const bool uses_values = o.renderer == "iso" || o.renderer == "first-hit";
     if (uses_values && (std::isnan(o.isovalue) || std::isnan(o.threshold))) {
         const std::vector<IsovalueSuggestion> best = suggest_isovalues(v, 1);
@@ -150,11 +158,12 @@ void run(const RenderOptions& o) {
         }
         const std::string path = o.turntable > 0 ? frame_path(o.out, f) : o.out;
         write_image(image, path, o.bits);
-        std::printf("%s: %s %dx%d azimuth %g: %.1f ms, %lld samples, %lld bricks skipped, %lld rays "
-                    "terminated early -> %s\n",
-                    v.source.c_str(), o.renderer.c_str(), width, height, view.azimuth, st.total_ms,
-                    (long long)st.samples, (long long)st.bricks_skipped, (long long)st.rays_terminated,
-                    path.c_str());
+        std::printf(
+            "%s: %s %dx%d azimuth %g: %.1f ms, %lld samples, %lld bricks skipped, %lld rays "
+            "terminated early -> %s\n",
+            v.source.c_str(), o.renderer.c_str(), width, height, view.azimuth, st.total_ms,
+            (long long)st.samples, (long long)st.bricks_skipped, (long long)st.rays_terminated,
+            path.c_str());
         all.emplace_back(view.azimuth, st);
     }
     if (!o.stats.empty()) write_stats(o.stats, o, setup_ms, all);
@@ -166,10 +175,12 @@ void add_render_command(CLI::App& app) {
     auto o = std::make_shared<RenderOptions>();
     std::string names;
     for (const RendererInfo& r : registered_renderers())
-        names += "\n  " + r.name + std::string(16 - std::min<size_t>(15, r.name.size()), ' ') + r.description;
+        names += "\n  " + r.name + std::string(16 - std::min<size_t>(15, r.name.size()), ' ') +
+                 r.description;
     auto* cmd = app.add_subcommand("render", "render a volume to an image; renderers:" + names);
     cmd->add_option("FILE", o->files, "volume file")->required();
-    cmd->add_option("-o,--output", o->out, "output .png or .tif (turntable: OUT-000.png ...)")->required();
+    cmd->add_option("-o,--output", o->out, "output .png or .tif (turntable: OUT-000.png ...)")
+        ->required();
     cmd->add_option("--tf", o->tf, "transfer function XML (default: automatic, from tf suggest)");
     cmd->add_option("--renderer", o->renderer, "renderer name (default raycast-2)");
     cmd->add_option("--size", o->size, "image size WxH (default 512x512)");
@@ -181,12 +192,17 @@ void add_render_command(CLI::App& app) {
     cmd->add_flag("--perspective", o->perspective, "perspective projection (default orthographic)");
     cmd->add_option("--fov", o->fov, "perspective field of view, degrees (default 30)");
     cmd->add_option("--brightness", o->brightness, "0..255, 128 neutral");
-    cmd->add_option("--termination", o->termination, "early ray termination opacity (default 0.99; 1 = off)");
+    cmd->add_option("--termination", o->termination,
+                    "early ray termination opacity (default 0.99; 1 = off)");
     cmd->add_flag("--no-skipping", o->no_skipping, "do not skip empty bricks");
-    cmd->add_option("--isovalue", o->isovalue, "iso: isovalue in data units (default: best suggestion)");
-    cmd->add_option("--threshold", o->threshold, "first-hit: threshold in data units (default: best suggestion)");
-    cmd->add_option("--analytic", o->analytic, "reference only: sample the continuous ml or sphere field");
-    cmd->add_flag("--preview", o->preview, "preview mode: nearest reconstruction at half the resolution");
+    cmd->add_option("--isovalue", o->isovalue,
+                    "iso: isovalue in data units (default: best suggestion)");
+    cmd->add_option("--threshold", o->threshold,
+                    "first-hit: threshold in data units (default: best suggestion)");
+    cmd->add_option("--analytic", o->analytic,
+                    "reference only: sample the continuous ml or sphere field");
+    cmd->add_flag("--preview", o->preview,
+                  "preview mode: nearest reconstruction at half the resolution");
     cmd->add_option("--threads", o->threads, "worker threads (default: all cores)");
     cmd->add_option("--bits", o->bits, "TIFF: 8 or 16 bits per channel");
     cmd->add_option("--backend", o->backend, "cpu (egl and osmesa are not built yet)");
@@ -205,8 +221,9 @@ void add_compare_command(CLI::App& app) {
         const Image ia = read_image(*a), ib = read_image(*b);
         if (ia.width != ib.width || ia.height != ib.height)
             throw InputError(*b, "size",
-                             std::to_string(ib.width) + "x" + std::to_string(ib.height) + " differs from " +
-                                 *a + "'s " + std::to_string(ia.width) + "x" + std::to_string(ia.height));
+                             std::to_string(ib.width) + "x" + std::to_string(ib.height) +
+                                 " differs from " + *a + "'s " + std::to_string(ia.width) + "x" +
+                                 std::to_string(ia.height));
         const ImageError e = compare_images(ia, ib);
         std::printf("rmse %.6g\npsnr %.3f dB\nmax_abs %.6g\n", e.rmse, e.psnr, e.max_abs);
     });

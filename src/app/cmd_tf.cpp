@@ -42,10 +42,11 @@ void print_tf(const TransferFunction& tf) {
                         c->shading.exponent);
         } else {
             const auto& t = std::get<TriangleItem>(it.shape);
-            std::printf("    apex         density %g, half-width %g at gradient %g, gradient "
-                        "from %g, %s\n",
-                        t.density, t.half_width, t.gradient_max, t.gradient_min,
-                        t.ramp ? "linear ramp" : "constant");
+            std::printf(
+                "    apex         density %g, half-width %g at gradient %g, gradient "
+                "from %g, %s\n",
+                t.density, t.half_width, t.gradient_max, t.gradient_min,
+                t.ramp ? "linear ramp" : "constant");
             print_rgb("colour", t.color);
             std::printf("    opacity      %g\n", t.opacity);
         }
@@ -77,11 +78,13 @@ void add_tf_command(CLI::App& app) {
     auto bins = std::make_shared<int>(256);
     auto write_tf = std::make_shared<std::string>();
     auto* suggest = tf->add_subcommand(
-        "suggest", "isovalues of the strongest boundaries (Laplacian-weighted histogram), in "
-                   "data units, best first");
+        "suggest",
+        "isovalues of the strongest boundaries (Laplacian-weighted histogram), in "
+        "data units, best first");
     suggest->add_option("FILE", *files, "volume file")->required();
     suggest->add_option("--count", *count, "how many (default 4)")->check(CLI::Range(1, 64));
-    suggest->add_option("--bins", *bins, "histogram bins (default 256)")->check(CLI::Range(8, 65536));
+    suggest->add_option("--bins", *bins, "histogram bins (default 256)")
+        ->check(CLI::Range(8, 65536));
     suggest->add_option("--write-tf", *write_tf, "write a TF with one item per suggestion");
     add_input_options(*suggest, *input);
     suggest->callback([=]() {

@@ -17,7 +17,7 @@
 namespace vvis {
 
 class Classification {
-public:
+  public:
     // sx: the volume's X spacing (absorptivity and opacity are per step-1 length);
     // bits_per_voxel picks the material-table resolution (default_density_bins).
     Classification(TransferFunction tf, double sx, int bits_per_voxel = 8);
@@ -32,11 +32,11 @@ public:
 
     // The pre-integration table for segments of length delta (world units); built on first
     // use and cached (thread-safe). bins 0 = 256.
-    const PreIntegrationTable& preintegration(double delta, int bins = 0,
-                                              PreIntegrationColor color =
-                                                  PreIntegrationColor::Attenuated) const;
+    const PreIntegrationTable& preintegration(
+        double delta, int bins = 0,
+        PreIntegrationColor color = PreIntegrationColor::Attenuated) const;
 
-private:
+  private:
     std::shared_ptr<const TransferFunction> tf_;
     double sx_;
     MaterialTable materials_;

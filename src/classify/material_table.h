@@ -11,7 +11,7 @@
 namespace vvis {
 
 class MaterialTable {
-public:
+  public:
     MaterialTable() = default;
     MaterialTable(const TransferFunction& tf, double sx, int density_bins, int gradient_bins);
 
@@ -30,7 +30,7 @@ public:
     // Opacity over a sample distance, from the cell's extinction.
     bool needs_normals() const { return needs_normals_; }
 
-private:
+  private:
     static int bin(float v, int n) {
         const float x = v * float(n - 1) + 0.5f;
         if (!(x > 0)) return 0;  // also NaN

@@ -8,7 +8,9 @@ namespace vvis {
 
 // Opacity of a segment of length delta with constant extinction tau: 1 - exp(-tau*delta),
 // never the first-order tau*delta.
-inline double segment_alpha(double tau, double delta) { return -std::expm1(-tau * delta); }
+inline double segment_alpha(double tau, double delta) {
+    return -std::expm1(-tau * delta);
+}
 
 // Weight w such that a segment with constant tau and source q contributes colour q*w:
 // w = (1 - exp(-tau*delta)) / tau, evaluated stably (w -> delta as tau*delta -> 0).

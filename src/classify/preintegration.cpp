@@ -124,9 +124,12 @@ PreIntegrated integrate_segment_profile(const DensityProfile& p, double front, d
                 const double xs = xa + (xz - xa) * s;
                 const int kk = std::clamp(int(std::floor(xs)), 0, bins - 2);
                 const double f = xs - kk;
-                add_components(acc.c, w * atten, p.emission[size_t(kk)], p.emission[size_t(kk + 1)], f, 0);
-                add_components(acc.c, w * atten, p.diffuse[size_t(kk)], p.diffuse[size_t(kk + 1)], f, 3);
-                add_components(acc.c, w * atten, p.specular[size_t(kk)], p.specular[size_t(kk + 1)], f, 6);
+                add_components(acc.c, w * atten, p.emission[size_t(kk)], p.emission[size_t(kk + 1)],
+                               f, 0);
+                add_components(acc.c, w * atten, p.diffuse[size_t(kk)], p.diffuse[size_t(kk + 1)],
+                               f, 3);
+                add_components(acc.c, w * atten, p.specular[size_t(kk)], p.specular[size_t(kk + 1)],
+                               f, 6);
             }
             depth += 0.5 * (ta + tz) * len;
             if (depth > 40) break;  // transmittance below 4e-18
@@ -149,7 +152,9 @@ PreIntegrated constant_segment(const DensityProfile& p, int k, double delta) {
     const double w = segment_emission_weight(tau, delta);
     PreIntegrated r;
     r.alpha = float(segment_alpha(tau, delta));
-    const auto sc = [w](const Rgb& c) { return Rgb{float(c.r * w), float(c.g * w), float(c.b * w)}; };
+    const auto sc = [w](const Rgb& c) {
+        return Rgb{float(c.r * w), float(c.g * w), float(c.b * w)};
+    };
     r.emission = sc(p.emission[size_t(k)]);
     r.diffuse = sc(p.diffuse[size_t(k)]);
     r.specular = sc(p.specular[size_t(k)]);
@@ -184,8 +189,8 @@ void build_alpha(const DensityProfile& p, double delta, std::vector<float>& alph
 // diffuse, specular RGB) and the interval's optical depth. Tau and the components are
 // linear in t; the optical depth is exact at the Gauss-Legendre nodes; panels of optical
 // depth <= 1.
-static void interval_integral(const DensityProfile& p, int a, bool forward, double length, double* c,
-                       double* depth_out) {
+static void interval_integral(const DensityProfile& p, int a, bool forward, double length,
+                              double* c, double* depth_out) {
     const int k0 = forward ? a : a + 1, k1 = forward ? a + 1 : a;
     const double t0 = p.tau[size_t(k0)], t1 = p.tau[size_t(k1)];
     const Rgb* comps[3][2] = {{&p.emission[size_t(k0)], &p.emission[size_t(k1)]},
@@ -210,7 +215,7 @@ static void interval_integral(const DensityProfile& p, int a, bool forward, doub
         }
         depth += 0.5 * (ta + tz) * len;
         if (depth > 40 && q + 1 < panels) {  // transmittance below 4e-18: the rest is dark
-            depth = od;                         // the interval's own optical depth is exact
+            depth = od;                      // the interval's own optical depth is exact
             break;
         }
     }
@@ -224,7 +229,7 @@ static void interval_integral(const DensityProfile& p, int a, bool forward, doub
 // Each step multiplies earlier rounding by exp(-od) <= 1, so the sweep is stable in
 // double (absolute error <= bins * 1e-16 * max colour).
 static void build_attenuated_colors(const DensityProfile& p, double delta,
-                             std::vector<std::array<Rgb, 3>>& colors) {
+                                    std::vector<std::array<Rgb, 3>>& colors) {
     const int n = int(p.tau.size());
     // The sweep's subtractions can leave -1e-18 where the colour is 0: clamp at 0.
     const auto store = [&](int i, int j, const double* c) {
@@ -250,7 +255,7 @@ static void build_attenuated_colors(const DensityProfile& p, double delta,
             const int last = n - 1 - m;
             int i = forward ? last : 0;
             double acc[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
-            double depth = 0;  // optical depth of the window's intervals
+            double depth = 0;              // optical depth of the window's intervals
             for (int r = 0; r < m; ++r) {  // the first window, composited in ray order
                 const int a = forward ? i + r : i + m - 1 - r;
                 const double t = std::exp(-depth);
@@ -258,8 +263,10 @@ static void build_attenuated_colors(const DensityProfile& p, double delta,
                 depth += od[size_t(a)];
             }
             while (true) {
-                if (forward) store(i, i + m, acc);
-                else store(i + m, i, acc);
+                if (forward)
+                    store(i, i + m, acc);
+                else
+                    store(i + m, i, acc);
                 if (forward ? i == 0 : i == last) break;
                 const int enter = forward ? i - 1 : i + m;  // new front interval
                 const int leave = forward ? i + m - 1 : i;  // old back interval
@@ -289,16 +296,19 @@ PreIntegrationTable::PreIntegrationTable(DensityProfile profile, const PreIntegr
                profile_.glossiness.size() == profile_.tau.size());
     const int n = bins_;
     alpha_.assign(size_t(n) * size_t(n), 0.0f);
-    if (o.double_precision) build_alpha<double>(profile_, o.delta, alpha_);
-    else build_alpha<float>(profile_, o.delta, alpha_);
+    if (o.double_precision)
+        build_alpha<double>(profile_, o.delta, alpha_);
+    else
+        build_alpha<float>(profile_, o.delta, alpha_);
     if (o.color == PreIntegrationColor::None) return;
     colors_.assign(size_t(n) * size_t(n), std::array<Rgb, 3>{});
     if (o.color == PreIntegrationColor::MeanValue) {
         // vvis manual eq. 6.6: the plain mean of each component over the segment, times delta.
         std::vector<double> prefix(size_t(n) * 9, 0.0);
         const auto comp = [&](int k, int c) -> double {
-            const Rgb& v = c < 3 ? profile_.emission[size_t(k)]
-                           : c < 6 ? profile_.diffuse[size_t(k)] : profile_.specular[size_t(k)];
+            const Rgb& v = c < 3   ? profile_.emission[size_t(k)]
+                           : c < 6 ? profile_.diffuse[size_t(k)]
+                                   : profile_.specular[size_t(k)];
             return c % 3 == 0 ? v.r : c % 3 == 1 ? v.g : v.b;
         };
         for (int k = 1; k < n; ++k)
@@ -311,7 +321,8 @@ PreIntegrationTable::PreIntegrationTable(DensityProfile profile, const PreIntegr
                 for (int c = 0; c < 9; ++c)
                     m[c] = (i == j ? comp(i, c)
                                    : (prefix[size_t(j) * 9 + c] - prefix[size_t(i) * 9 + c]) /
-                                         double(j - i)) * o.delta;
+                                         double(j - i)) *
+                           o.delta;
                 colors_[size_t(i) * size_t(n) + size_t(j)] = {
                     Rgb{float(m[0]), float(m[1]), float(m[2])},
                     Rgb{float(m[3]), float(m[4]), float(m[5])},

@@ -49,7 +49,7 @@ struct DensityProfile {
 DensityProfile density_profile(const TransferFunction& tf, double sx, int bins);
 
 class PreIntegrationTable {
-public:
+  public:
     PreIntegrationTable() = default;
     PreIntegrationTable(const TransferFunction& tf, double sx, const PreIntegrationOptions& o);
     // From an explicit profile (o.bins is taken from the profile's size).
@@ -81,12 +81,12 @@ public:
 
     const DensityProfile& profile() const { return profile_; }
 
-private:
+  private:
     int bins_ = 0;
     PreIntegrationOptions options_;
     DensityProfile profile_;
-    std::vector<float> alpha_;                  // bins x bins
-    std::vector<std::array<Rgb, 3>> colors_;    // emission, diffuse, specular; empty for None
+    std::vector<float> alpha_;                // bins x bins
+    std::vector<std::array<Rgb, 3>> colors_;  // emission, diffuse, specular; empty for None
 };
 
 // The attenuated colour and opacity of one segment from density s_f to s_b over the

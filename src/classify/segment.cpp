@@ -21,7 +21,9 @@ Interval half_line(double a, double b) {
     const double root = -a / b;
     return b > 0 ? Interval{std::max(0.0, root), 1} : Interval{0, std::min(1.0, root)};
 }
-Interval intersect(Interval x, Interval y) { return {std::max(x.lo, y.lo), std::min(x.hi, y.hi)}; }
+Interval intersect(Interval x, Interval y) {
+    return {std::max(x.lo, y.lo), std::min(x.hi, y.hi)};
+}
 
 // u-interval where v0 + (v1 - v0) u lies in [lo, hi].
 Interval within(double v0, double v1, double lo, double hi) {
@@ -45,13 +47,16 @@ Interval item_interval(const TfItem& item, const SegmentSample& f, const Segment
     return r;
 }
 
-double dot(const Vec3f& a, const Vec3f& b) { return double(a.x) * b.x + double(a.y) * b.y + double(a.z) * b.z; }
+double dot(const Vec3f& a, const Vec3f& b) {
+    return double(a.x) * b.x + double(a.y) * b.y + double(a.z) * b.z;
+}
 
 struct Lit {
     double nl = 0, nh = 0;  // |n.l|, |n.h| of the unit interpolated normal (0 if none)
 };
 
-Lit lighting_at(const SegmentSample& f, const SegmentSample& b, double u, const LightDirections& L) {
+Lit lighting_at(const SegmentSample& f, const SegmentSample& b, double u,
+                const LightDirections& L) {
     const Vec3f n{float(f.normal.x + u * (b.normal.x - f.normal.x)),
                   float(f.normal.y + u * (b.normal.y - f.normal.y)),
                   float(f.normal.z + u * (b.normal.z - f.normal.z))};
@@ -125,8 +130,12 @@ RgbaD SegmentIntegrator::integrate(const SegmentSample& f, const SegmentSample& 
         }
         if (!item) continue;
         const double piece = (u1 - u0) * length;
-        const auto density_at = [&](double u) { return f.density + u * (double(b.density) - f.density); };
-        const auto gradient_at = [&](double u) { return f.gradient + u * (double(b.gradient) - f.gradient); };
+        const auto density_at = [&](double u) {
+            return f.density + u * (double(b.density) - f.density);
+        };
+        const auto gradient_at = [&](double u) {
+            return f.gradient + u * (double(b.gradient) - f.gradient);
+        };
         double local[3] = {0, 0, 0};
         double depth = 0;
         if (std::holds_alternative<BoxItem>(item->shape)) {
@@ -146,7 +155,8 @@ RgbaD SegmentIntegrator::integrate(const SegmentSample& f, const SegmentSample& 
                         const double w = gn.w * len;
                         const double s = gn.s;
                         const double u = pa + s * (u1 - u0) / panels;
-                        add_source(m, lighting_at(f, b, u, L), w * std::exp(-(before + tau * len * s)), local);
+                        add_source(m, lighting_at(f, b, u, L),
+                                   w * std::exp(-(before + tau * len * s)), local);
                     }
                 }
             }
@@ -157,14 +167,16 @@ RgbaD SegmentIntegrator::integrate(const SegmentSample& f, const SegmentSample& 
             const double tau0 = item_material(*item, density_at(u0), gradient_at(u0), sx_).tau;
             const double tau1 = item_material(*item, density_at(u1), gradient_at(u1), sx_).tau;
             const double taum = item_material(*item, density_at(um), gradient_at(um), sx_).tau;
-            const double variation = (std::fabs(tau1 - tau0) + std::fabs(tau0 + tau1 - 2 * taum)) * piece;
+            const double variation =
+                (std::fabs(tau1 - tau0) + std::fabs(tau0 + tau1 - 2 * taum)) * piece;
             const int panels = std::clamp(int(std::ceil(16.0 * variation)) + 4, 4, 512);
             const double len = piece / panels;
             for (int p = 0; p < panels; ++p) {
                 const double u = u0 + (u1 - u0) * (p + 0.5) / panels;
                 const Material m = item_material(*item, density_at(u), gradient_at(u), sx_);
                 const double att = std::exp(-depth);
-                add_source(m, lighting_at(f, b, u, L), att * segment_emission_weight(m.tau, len), local);
+                add_source(m, lighting_at(f, b, u, L), att * segment_emission_weight(m.tau, len),
+                           local);
                 depth += double(m.tau) * len;
                 if (depth > 30) break;  // transmittance below 1e-13: the rest cannot show
             }

@@ -42,13 +42,13 @@ struct RgbaD {
 };
 
 class SegmentIntegrator {
-public:
+  public:
     SegmentIntegrator(const TransferFunction& tf, double sx);
     // The contribution of the segment front -> back of the given world length.
     RgbaD integrate(const SegmentSample& front, const SegmentSample& back, double length,
                     const LightDirections& lights) const;
 
-private:
+  private:
     const TransferFunction& tf_;
     double sx_;
     std::vector<const TfItem*> enabled_;

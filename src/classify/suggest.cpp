@@ -53,7 +53,8 @@ LaplacianHistogram laplacian_histogram(const Volume& vol, int bins) {
                     const double gx = (at(i + 1, j, k) - at(i - 1, j, k)) / (2 * s.x);
                     const double gy = (at(i, j + 1, k) - at(i, j - 1, k)) / (2 * s.y);
                     const double gz = d.z > 1 ? (at(i, j, k + 1) - at(i, j, k - 1)) / (2 * s.z) : 0;
-                    grad_sum[size_t(k) * size_t(bins) + size_t(b)] += std::sqrt(gx * gx + gy * gy + gz * gz) / range;
+                    grad_sum[size_t(k) * size_t(bins) + size_t(b)] +=
+                        std::sqrt(gx * gx + gy * gy + gz * gz) / range;
                     grad_count[size_t(k) * size_t(bins) + size_t(b)] += 1;
                 }
             }
@@ -98,8 +99,10 @@ static double refine_threshold(const LaplacianHistogram& h, int b, int window) {
         weight += m;
         return true;
     };
-    for (int n = peak; n >= lo && visit(n); --n) {}
-    for (int n = peak + 1; n <= hi && visit(n); ++n) {}
+    for (int n = peak; n >= lo && visit(n); --n) {
+    }
+    for (int n = peak + 1; n <= hi && visit(n); ++n) {
+    }
     return weight > 0 ? sum / weight : h.edge(b);
 }
 
@@ -158,8 +161,8 @@ TransferFunction transfer_function_from_suggestions(const std::vector<IsovalueSu
         std::snprintf(name, sizeof name, "isovalue %.6g", sorted[i].data);
         item.description = name;
         CurveItem curve;
-        curve.points = {{std::max(0.0, d - half), c, 0.0}, {d, c, opacity},
-                        {std::min(1.0, d + half), c, 0.0}};
+        curve.points = {
+            {std::max(0.0, d - half), c, 0.0}, {d, c, opacity}, {std::min(1.0, d + half), c, 0.0}};
         curve.shading = {0.2, 0.7, 0.3, 20};
         item.shape = curve;
         tf.items.push_back(item);

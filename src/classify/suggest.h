@@ -36,8 +36,7 @@ LaplacianHistogram laplacian_histogram(const Volume& vol, int bins = 256);
 // centre of the peak of the mean gradient length per value within bins/8 of it (Pekar et
 // al. also report the mean gradient; Kindlmann's boundary model puts the boundary at its
 // maximum).
-std::vector<IsovalueSuggestion> suggest_isovalues(const Volume& vol, int count = 4,
-                                                  int bins = 256);
+std::vector<IsovalueSuggestion> suggest_isovalues(const Volume& vol, int count = 4, int bins = 256);
 
 // A TF with one item per suggestion: a curve tent of half-width 0.02 in density around
 // each isovalue; the lowest isovalue (usually the outermost surface) gets opacity 0.05,

@@ -23,7 +23,8 @@ struct Context {
     int line_of(const pugi::xml_node& node) const {
         const ptrdiff_t off = node.offset_debug();
         if (off < 0) return 0;
-        return 1 + int(std::count(text.begin(), text.begin() + std::min<ptrdiff_t>(off, text.size()), '\n'));
+        return 1 + int(std::count(text.begin(),
+                                  text.begin() + std::min<ptrdiff_t>(off, text.size()), '\n'));
     }
     [[noreturn]] void fail(const pugi::xml_node& node, const std::string& msg) const {
         throw InputError(file, "line " + std::to_string(line_of(node)) + ", <" + node.name() + ">",
@@ -110,11 +111,16 @@ BoxItem parse_box(const Context& ctx, const pugi::xml_node& node) {
         if (c.type() != pugi::node_element) continue;
         once(ctx, c, seen);
         const std::string n = c.name();
-        if (n == "density") b.density = range(ctx, c);
-        else if (n == "gradient") b.gradient = range(ctx, c);
-        else if (n == "emissive") b.emissive = color(ctx, c);
-        else if (n == "diffuse") b.diffuse = color(ctx, c);
-        else if (n == "specular") b.specular = color(ctx, c);
+        if (n == "density")
+            b.density = range(ctx, c);
+        else if (n == "gradient")
+            b.gradient = range(ctx, c);
+        else if (n == "emissive")
+            b.emissive = color(ctx, c);
+        else if (n == "diffuse")
+            b.diffuse = color(ctx, c);
+        else if (n == "specular")
+            b.specular = color(ctx, c);
         else if (n == "glossiness") {
             check_attributes(ctx, c, {"value"});
             b.glossiness = number(ctx, c, "value");
@@ -124,8 +130,9 @@ BoxItem parse_box(const Context& ctx, const pugi::xml_node& node) {
             b.absorptivity = number(ctx, c, "value");
             if (b.absorptivity < 0) ctx.fail(c, "absorptivity must be >= 0");
         } else {
-            ctx.fail(c, "unknown element in <box>; expected density, gradient, emissive, "
-                        "diffuse, specular, glossiness, absorptivity");
+            ctx.fail(c,
+                     "unknown element in <box>; expected density, gradient, emissive, "
+                     "diffuse, specular, glossiness, absorptivity");
         }
     }
     if (!seen.count("density")) ctx.fail(node, "missing <density>");
@@ -183,12 +190,15 @@ TriangleItem parse_triangle(const Context& ctx, const pugi::xml_node& node) {
         if (c.type() != pugi::node_element) continue;
         once(ctx, c, seen);
         const std::string n = c.name();
-        if (n == "color") t.color = color(ctx, c);
+        if (n == "color")
+            t.color = color(ctx, c);
         else if (n == "opacity") {
             check_attributes(ctx, c, {"value"});
             t.opacity = opacity_value(ctx, c, "value");
-        } else if (n == "shading") t.shading = shading(ctx, c);
-        else ctx.fail(c, "unknown element in <triangle>; expected color, opacity, shading");
+        } else if (n == "shading")
+            t.shading = shading(ctx, c);
+        else
+            ctx.fail(c, "unknown element in <triangle>; expected color, opacity, shading");
     }
     return t;
 }
@@ -197,11 +207,12 @@ TriangleItem parse_triangle(const Context& ctx, const pugi::xml_node& node) {
 
 TransferFunction parse_transfer_function(const std::string& xml, const std::string& file) {
     pugi::xml_document doc;
-    const pugi::xml_parse_result r = doc.load_buffer(xml.data(), xml.size(),
-                                                     pugi::parse_default, pugi::encoding_utf8);
+    const pugi::xml_parse_result r =
+        doc.load_buffer(xml.data(), xml.size(), pugi::parse_default, pugi::encoding_utf8);
     if (!r) {
         const int line =
-            1 + int(std::count(xml.begin(), xml.begin() + std::min<ptrdiff_t>(r.offset, xml.size()), '\n'));
+            1 + int(std::count(xml.begin(), xml.begin() + std::min<ptrdiff_t>(r.offset, xml.size()),
+                               '\n'));
         throw InputError(file, "line " + std::to_string(line),
                          std::string("XML does not parse: ") + r.description());
     }
@@ -227,8 +238,9 @@ TransferFunction parse_transfer_function(const std::string& xml, const std::stri
             check_attributes(ctx, node, {"description", "enabled"});
             item.shape = parse_curve(ctx, node);
         } else if (n == "triangle") {
-            check_attributes(ctx, node, {"description", "enabled", "density", "half-width",
-                                         "gradient-min", "gradient-max", "ramp"});
+            check_attributes(ctx, node,
+                             {"description", "enabled", "density", "half-width", "gradient-min",
+                              "gradient-max", "ramp"});
             item.shape = parse_triangle(ctx, node);
         } else {
             ctx.fail(node, "unknown element; expected box, curve or triangle");
@@ -247,9 +259,15 @@ TransferFunction load_transfer_function(const std::string& path) {
 }
 
 namespace {
-std::string num(double v) { return io::format_exact(v); }
-std::string num(float v) { return io::format_exact(v); }
-void set(pugi::xml_node n, const char* name, double v) { n.append_attribute(name) = num(v).c_str(); }
+std::string num(double v) {
+    return io::format_exact(v);
+}
+std::string num(float v) {
+    return io::format_exact(v);
+}
+void set(pugi::xml_node n, const char* name, double v) {
+    n.append_attribute(name) = num(v).c_str();
+}
 void set_color(pugi::xml_node parent, const char* name, const Rgb& c) {
     pugi::xml_node n = parent.append_child(name);
     n.append_attribute("r") = num(c.r).c_str();
@@ -324,7 +342,8 @@ std::string transfer_function_to_xml(const TransferFunction& tf) {
 
 void save_transfer_function(const TransferFunction& tf, const std::string& path) {
     const std::string xml = transfer_function_to_xml(tf);
-    io::write_file_atomic(path, [&](std::FILE* f) { io::write_bytes(f, xml.data(), xml.size(), path); });
+    io::write_file_atomic(path,
+                          [&](std::FILE* f) { io::write_bytes(f, xml.data(), xml.size(), path); });
 }
 
 }  // namespace vvis

@@ -24,9 +24,9 @@ bool CurveItem::operator==(const CurveItem& o) const {
     return points == o.points && shading == o.shading;
 }
 bool TriangleItem::operator==(const TriangleItem& o) const {
-    return density == o.density && half_width == o.half_width &&
-           gradient_min == o.gradient_min && gradient_max == o.gradient_max && ramp == o.ramp &&
-           color == o.color && opacity == o.opacity && shading == o.shading;
+    return density == o.density && half_width == o.half_width && gradient_min == o.gradient_min &&
+           gradient_max == o.gradient_max && ramp == o.ramp && color == o.color &&
+           opacity == o.opacity && shading == o.shading;
 }
 bool TfItem::operator==(const TfItem& o) const {
     return description == o.description && enabled == o.enabled && shape == o.shape;
@@ -48,8 +48,7 @@ static Rgb scaled(const Rgb& c, double s) {
 }
 
 // Opacity-weighted Phong material of curve and triangle items (DESIGN section 3).
-static Material weighted_material(double opacity, const Rgb& color, const Shading& sh,
-                                  double sx) {
+static Material weighted_material(double opacity, const Rgb& color, const Shading& sh, double sx) {
     Material m;
     const double a = std::clamp(opacity, 0.0, kMaxItemOpacity);
     const double tau = extinction_from_opacity(a, sx);
@@ -159,8 +158,8 @@ void require(bool ok, const std::string& file, const TfItem& item, size_t index,
     }
 }
 bool finite_color(const Rgb& c) {
-    return std::isfinite(c.r) && std::isfinite(c.g) && std::isfinite(c.b) && c.r >= 0 &&
-           c.g >= 0 && c.b >= 0;
+    return std::isfinite(c.r) && std::isfinite(c.g) && std::isfinite(c.b) && c.r >= 0 && c.g >= 0 &&
+           c.b >= 0;
 }
 bool good_shading(const Shading& s) {
     return std::isfinite(s.ambient) && std::isfinite(s.diffuse) && std::isfinite(s.specular) &&
@@ -178,9 +177,9 @@ void TransferFunction::validate(const std::string& file) const {
         if (const auto* b = std::get_if<BoxItem>(&it.shape)) {
             require(good_range(b->density), file, it, i, "density needs finite min <= max");
             require(good_range(b->gradient), file, it, i, "gradient needs finite min <= max");
-            require(finite_color(b->emissive) && finite_color(b->diffuse) &&
-                        finite_color(b->specular),
-                    file, it, i, "colours must be finite and non-negative");
+            require(
+                finite_color(b->emissive) && finite_color(b->diffuse) && finite_color(b->specular),
+                file, it, i, "colours must be finite and non-negative");
             require(std::isfinite(b->glossiness) && b->glossiness >= 0, file, it, i,
                     "glossiness must be finite and non-negative");
             require(std::isfinite(b->absorptivity) && b->absorptivity >= 0, file, it, i,
@@ -194,8 +193,8 @@ void TransferFunction::validate(const std::string& file) const {
                         "points must be sorted by density");
                 require(finite_color(p.color), file, it, i,
                         "colours must be finite and non-negative");
-                require(std::isfinite(p.opacity) && p.opacity >= 0 && p.opacity <= 1, file,
-                        it, i, "opacity must lie in [0, 1]");
+                require(std::isfinite(p.opacity) && p.opacity >= 0 && p.opacity <= 1, file, it, i,
+                        "opacity must lie in [0, 1]");
             }
             require(good_shading(c->shading), file, it, i,
                     "shading coefficients must be finite and non-negative");

@@ -99,7 +99,7 @@ struct Material {
 constexpr double kMaxItemOpacity = 1.0 - 1e-6;
 
 class TransferFunction {
-public:
+  public:
     std::vector<TfItem> items;
 
     // The first enabled item containing (density, gradient), or nullptr.

@@ -8,7 +8,9 @@
 namespace vvis {
 
 namespace {
-bool nonzero(const Rgb& c) { return c.r > 0 || c.g > 0 || c.b > 0; }
+bool nonzero(const Rgb& c) {
+    return c.r > 0 || c.g > 0 || c.b > 0;
+}
 
 // Does the item's region meet the cell [d0,d1] x [g0,g1] where it is visible?
 bool item_meets_cell(const TfItem& item, double d0, double d1, double g0, double g1) {

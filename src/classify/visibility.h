@@ -16,7 +16,7 @@
 namespace vvis {
 
 class Visibility {
-public:
+  public:
     Visibility() = default;
     Visibility(const TransferFunction& tf, int density_bins = 256, int gradient_bins = 256);
 
@@ -31,7 +31,7 @@ public:
     int density_bins() const { return nd_; }
     int gradient_bins() const { return ng_; }
 
-private:
+  private:
     int cell(float v, int n, bool upper) const;
     const TransferFunction* tf_ = nullptr;
     int nd_ = 0, ng_ = 0;

@@ -14,10 +14,10 @@ namespace vvis {
 namespace {
 
 // The derivative along one axis as w1 (f(i1) - f(i0)) + w2 (f(i2) - f(i0)) (weights
-// include 1/spacing; differences first, so a constant field gives exactly 0): central differences inside; at the borders the second-order one-sided
-// formula (-3 f0 + 4 f1 - f2) / 2h, exact for parabolas like the central one, so the
-// border normals are as accurate as the interior ones; first order on an axis of two
-// voxels, 0 on an axis of one.
+// include 1/spacing; differences first, so a constant field gives exactly 0): central differences
+// inside; at the borders the second-order one-sided formula (-3 f0 + 4 f1 - f2) / 2h, exact for
+// parabolas like the central one, so the border normals are as accurate as the interior ones; first
+// order on an axis of two voxels, 0 on an axis of one.
 struct Stencil {
     int64_t i0 = 0, i1 = 0, i2 = 0;
     double w1 = 0, w2 = 0;

@@ -2,8 +2,8 @@
 //
 // Central differences in physical units, (d[i+1] - d[i-1]) / (2 sx); at the borders the
 // second-order one-sided difference (-3 d[0] + 4 d[1] - d[2]) / (2 sx) (mirrored at the far
-// border), first order on an axis of two voxels, and 0 along an axis with a single voxel. Density is the
-// volume's density map (stored * density_scale + density_offset clamped to [0, 1]); NaN
+// border), first order on an axis of two voxels, and 0 along an axis with a single voxel. Density
+// is the volume's density map (stored * density_scale + density_offset clamped to [0, 1]); NaN
 // voxels count as density 0, so no NaN reaches the gradients. The differences are taken in
 // double and stored as float. Computed in parallel over z-slabs; every voxel is computed on
 // its own, so the result does not depend on the thread count.

@@ -41,13 +41,15 @@ Image read_png(const std::string& path) {
     if (sixteen) {
         std::unique_ptr<stbi_us, void (*)(void*)> data(stbi_load_16(path.c_str(), &w, &h, &n, 0),
                                                        stbi_image_free);
-        if (!data) throw InputError(path, "PNG", std::string("cannot decode: ") + stbi_failure_reason());
+        if (!data)
+            throw InputError(path, "PNG", std::string("cannot decode: ") + stbi_failure_reason());
         v.resize(size_t(w) * size_t(h) * size_t(n));
         for (size_t i = 0; i < v.size(); ++i) v[i] = data.get()[i] / 65535.0;
     } else {
         std::unique_ptr<stbi_uc, void (*)(void*)> data(stbi_load(path.c_str(), &w, &h, &n, 0),
                                                        stbi_image_free);
-        if (!data) throw InputError(path, "PNG", std::string("cannot decode: ") + stbi_failure_reason());
+        if (!data)
+            throw InputError(path, "PNG", std::string("cannot decode: ") + stbi_failure_reason());
         v.resize(size_t(w) * size_t(h) * size_t(n));
         for (size_t i = 0; i < v.size(); ++i) v[i] = data.get()[i] / 255.0;
     }
@@ -71,7 +73,8 @@ Image read_tiff_image(const std::string& path) {
         throw InputError(path, "BitsPerSample",
                          "needs an 8- or 16-bit contiguous grey, RGB or RGBA image");
     std::vector<uint8_t> row(size_t(TIFFScanlineSize(tif.get())));
-    if (row.size() < size_t(w) * spp * (bits / 8)) throw InputError(path, "ImageWidth", "scanline too short");
+    if (row.size() < size_t(w) * spp * (bits / 8))
+        throw InputError(path, "ImageWidth", "scanline too short");
     std::vector<double> v(size_t(w) * h * spp);
     const double max = bits == 8 ? 255.0 : 65535.0;
     for (uint32_t y = 0; y < h; ++y) {

@@ -9,7 +9,9 @@ namespace vvis {
 namespace {
 constexpr size_t kHugePage = size_t(2) << 20;
 constexpr size_t kLargeThreshold = size_t(1) << 20;
-size_t round_up(size_t bytes) { return (bytes + kHugePage - 1) / kHugePage * kHugePage; }
+size_t round_up(size_t bytes) {
+    return (bytes + kHugePage - 1) / kHugePage * kHugePage;
+}
 }  // namespace
 
 void* allocate_large(size_t bytes) {

@@ -40,9 +40,13 @@ struct LargeAllocator {
         ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
     }
     template <class U>
-    bool operator==(const LargeAllocator<U>&) const noexcept { return true; }
+    bool operator==(const LargeAllocator<U>&) const noexcept {
+        return true;
+    }
     template <class U>
-    bool operator!=(const LargeAllocator<U>&) const noexcept { return false; }
+    bool operator!=(const LargeAllocator<U>&) const noexcept {
+        return false;
+    }
 };
 
 template <class T>

@@ -9,20 +9,27 @@ namespace vvis {
 
 size_t voxel_bytes(VoxelType type) {
     switch (type) {
-        case VoxelType::UInt8: return 1;
+        case VoxelType::UInt8:
+            return 1;
         case VoxelType::UInt16:
-        case VoxelType::Int16: return 2;
-        case VoxelType::Float32: return 4;
+        case VoxelType::Int16:
+            return 2;
+        case VoxelType::Float32:
+            return 4;
     }
     return 1;
 }
 
 const char* voxel_type_name(VoxelType type) {
     switch (type) {
-        case VoxelType::UInt8: return "uint8";
-        case VoxelType::UInt16: return "uint16";
-        case VoxelType::Int16: return "int16";
-        case VoxelType::Float32: return "float32";
+        case VoxelType::UInt8:
+            return "uint8";
+        case VoxelType::UInt16:
+            return "uint16";
+        case VoxelType::Int16:
+            return "int16";
+        case VoxelType::Float32:
+            return "float32";
     }
     return "?";
 }
@@ -81,13 +88,21 @@ Volume::Volume(Dims dims, VoxelType type, Spacing spacing)
 template <class T>
 static constexpr VoxelType type_of();
 template <>
-constexpr VoxelType type_of<uint8_t>() { return VoxelType::UInt8; }
+constexpr VoxelType type_of<uint8_t>() {
+    return VoxelType::UInt8;
+}
 template <>
-constexpr VoxelType type_of<uint16_t>() { return VoxelType::UInt16; }
+constexpr VoxelType type_of<uint16_t>() {
+    return VoxelType::UInt16;
+}
 template <>
-constexpr VoxelType type_of<int16_t>() { return VoxelType::Int16; }
+constexpr VoxelType type_of<int16_t>() {
+    return VoxelType::Int16;
+}
 template <>
-constexpr VoxelType type_of<float>() { return VoxelType::Float32; }
+constexpr VoxelType type_of<float>() {
+    return VoxelType::Float32;
+}
 
 template <class T>
 T* Volume::voxels() {
@@ -167,8 +182,12 @@ void Volume::update_value_range() {
 void Volume::update_density_map() {
     double low = 0, high = 255;
     switch (type_) {
-        case VoxelType::UInt8: high = 255; break;
-        case VoxelType::UInt16: high = double((uint32_t(1) << bits_stored_) - 1); break;
+        case VoxelType::UInt8:
+            high = 255;
+            break;
+        case VoxelType::UInt16:
+            high = double((uint32_t(1) << bits_stored_) - 1);
+            break;
         case VoxelType::Int16:
         case VoxelType::Float32:
             low = value_min_;

@@ -46,7 +46,7 @@ int64_t checked_voxel_count(const Dims& dims, VoxelType type, const std::string&
 void check_spacing(const Spacing& spacing, const std::string& file, const std::string& field);
 
 class Volume {
-public:
+  public:
     Volume() = default;
     // Allocates zeroed voxels. dims must already be checked (checked_voxel_count).
     Volume(Dims dims, VoxelType type, Spacing spacing = {});
@@ -98,13 +98,15 @@ public:
     double rescale_slope() const { return rescale_slope_; }
     double rescale_intercept() const { return rescale_intercept_; }
     void set_rescale(double slope, double intercept);
-    double to_data_units(double stored) const { return stored * rescale_slope_ + rescale_intercept_; }
+    double to_data_units(double stored) const {
+        return stored * rescale_slope_ + rescale_intercept_;
+    }
 
     // Where the volume came from: the format name ("dat", "nrrd", ...) and the path.
     std::string format;
     std::string source;
 
-private:
+  private:
     void update_density_map();
 
     Dims dims_;
@@ -122,10 +124,14 @@ private:
 template <class F>
 decltype(auto) visit_voxels(const Volume& v, F&& f) {
     switch (v.type()) {
-        case VoxelType::UInt8: return f(v.voxels<uint8_t>());
-        case VoxelType::UInt16: return f(v.voxels<uint16_t>());
-        case VoxelType::Int16: return f(v.voxels<int16_t>());
-        case VoxelType::Float32: break;
+        case VoxelType::UInt8:
+            return f(v.voxels<uint8_t>());
+        case VoxelType::UInt16:
+            return f(v.voxels<uint16_t>());
+        case VoxelType::Int16:
+            return f(v.voxels<int16_t>());
+        case VoxelType::Float32:
+            break;
     }
     return f(v.voxels<float>());
 }
@@ -133,10 +139,14 @@ decltype(auto) visit_voxels(const Volume& v, F&& f) {
 template <class F>
 decltype(auto) visit_voxels(Volume& v, F&& f) {
     switch (v.type()) {
-        case VoxelType::UInt8: return f(v.voxels<uint8_t>());
-        case VoxelType::UInt16: return f(v.voxels<uint16_t>());
-        case VoxelType::Int16: return f(v.voxels<int16_t>());
-        case VoxelType::Float32: break;
+        case VoxelType::UInt8:
+            return f(v.voxels<uint8_t>());
+        case VoxelType::UInt16:
+            return f(v.voxels<uint16_t>());
+        case VoxelType::Int16:
+            return f(v.voxels<int16_t>());
+        case VoxelType::Float32:
+            break;
     }
     return f(v.voxels<float>());
 }

@@ -103,16 +103,23 @@ Volume read_volume(const std::vector<std::string>& paths_in, const ReadOptions& 
                          "unknown file extension; readable formats are " + format_list(false));
     Volume v;
     const std::string& name = format->name;
-    if (name == "dat") v = io::read_dat(first);
-    else if (name == "fld") v = io::read_fld(first);
-    else if (name == "nrrd") v = io::read_nrrd(first);
-    else if (name == "nifti") v = io::read_nifti(first);
-    else if (name == "metaimage") v = io::read_metaimage(first);
-    else if (name == "den") v = io::read_den(first);
+    if (name == "dat")
+        v = io::read_dat(first);
+    else if (name == "fld")
+        v = io::read_fld(first);
+    else if (name == "nrrd")
+        v = io::read_nrrd(first);
+    else if (name == "nifti")
+        v = io::read_nifti(first);
+    else if (name == "metaimage")
+        v = io::read_metaimage(first);
+    else if (name == "den")
+        v = io::read_den(first);
     else if (name == "raw")
         throw InputError(first, "format",
                          "a headerless raw file needs its layout: --raw WxHxD:type[:endian]");
-    else throw InternalError("format without reader: " + name);
+    else
+        throw InternalError("format without reader: " + name);
     if (options.spacing) {
         check_spacing(*options.spacing, first, "--spacing");
         v.set_spacing(*options.spacing);
@@ -126,14 +133,22 @@ void write_volume(const Volume& vol, const std::string& path, const WriteOptions
         throw InputError(path, "format",
                          "cannot write this file type; writable formats are " + format_list(true));
     const std::string& name = format->name;
-    if (name == "dat") io::write_dat(vol, path);
-    else if (name == "fld") io::write_fld(vol, path);
-    else if (name == "nrrd") io::write_nrrd(vol, path, options.gzip);
-    else if (name == "nifti") io::write_nifti(vol, path);
-    else if (name == "metaimage") io::write_metaimage(vol, path);
-    else if (name == "den") io::write_den(vol, path);
-    else if (name == "raw") io::write_raw(vol, path);
-    else throw InternalError("format without writer: " + name);
+    if (name == "dat")
+        io::write_dat(vol, path);
+    else if (name == "fld")
+        io::write_fld(vol, path);
+    else if (name == "nrrd")
+        io::write_nrrd(vol, path, options.gzip);
+    else if (name == "nifti")
+        io::write_nifti(vol, path);
+    else if (name == "metaimage")
+        io::write_metaimage(vol, path);
+    else if (name == "den")
+        io::write_den(vol, path);
+    else if (name == "raw")
+        io::write_raw(vol, path);
+    else
+        throw InternalError("format without writer: " + name);
 }
 
 }  // namespace vvis

@@ -21,7 +21,8 @@ Camera make_camera(const View& view, const double box_max[3], double max_extent)
     c.pixel_size = 1.5 * max_extent / view.zoom / view.height;
     c.perspective = view.perspective;
     if (view.perspective)
-        c.eye_distance = 0.5 * view.height * c.pixel_size / std::tan(0.5 * view.field_of_view * kDeg);
+        c.eye_distance =
+            0.5 * view.height * c.pixel_size / std::tan(0.5 * view.field_of_view * kDeg);
     return c;
 }
 

@@ -22,8 +22,8 @@ Image cast(const RayFrame& frame, const View& view, const RenderSettings& settin
 
 }  // namespace
 
-Image CompositeRenderer::render(const Scene& scene, const View& view, const RenderSettings& settings,
-                                RenderStats* stats) {
+Image CompositeRenderer::render(const Scene& scene, const View& view,
+                                const RenderSettings& settings, RenderStats* stats) {
     FrameScope frame_scope(name(), settings, view, stats);
     RenderStats& st = frame_scope.stats();
     const double step = step_length(scene, settings);
@@ -33,10 +33,12 @@ Image CompositeRenderer::render(const Scene& scene, const View& view, const Rend
     const StatsTimer rays;
     if (mode_ == Mode::Sample) {
         const Common c = common(frame, scene.brick_visible.data());
-        image = cast<Raycast1>(frame, view, settings, [&] { return Raycast1(c); }, &st);
+        image = cast<Raycast1>(
+            frame, view, settings, [&] { return Raycast1(c); }, &st);
     } else if (mode_ == Mode::Segment) {
         const Common c = common(frame, scene.brick_visible.data());
-        image = cast<Raycast2>(frame, view, settings, [&] { return Raycast2(c); }, &st);
+        image = cast<Raycast2>(
+            frame, view, settings, [&] { return Raycast2(c); }, &st);
     } else {
         const StatsTimer classify;
         const PreIntegrationTable& table = scene.classification->preintegration(step);
@@ -51,7 +53,8 @@ Image CompositeRenderer::render(const Scene& scene, const View& view, const Rend
         st.classify_ms = classify.ms();
         const Common c = common(frame, visible.data());
         const bool lit = scene.classification->needs_normals() && scene.gradients;
-        image = cast<RaycastPreint>(frame, view, settings, [&] { return RaycastPreint(c, &table, lit); }, &st);
+        image = cast<RaycastPreint>(
+            frame, view, settings, [&] { return RaycastPreint(c, &table, lit); }, &st);
     }
     st.render_ms = rays.ms() - st.classify_ms;
     return frame_scope.finish(std::move(image));
@@ -59,9 +62,12 @@ Image CompositeRenderer::render(const Scene& scene, const View& view, const Rend
 
 std::string CompositeRenderer::name() const {
     switch (mode_) {
-        case Mode::Sample: return "raycast-1";
-        case Mode::Segment: return "raycast-2";
-        case Mode::PreIntegrated: break;
+        case Mode::Sample:
+            return "raycast-1";
+        case Mode::Segment:
+            return "raycast-2";
+        case Mode::PreIntegrated:
+            break;
     }
     return "raycast-preint";
 }

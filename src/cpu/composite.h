@@ -6,14 +6,14 @@
 namespace vvis {
 
 class CompositeRenderer : public Renderer {
-public:
+  public:
     enum class Mode { Sample, Segment, PreIntegrated };
     explicit CompositeRenderer(Mode mode) : mode_(mode) {}
     std::string name() const override;
     Image render(const Scene& scene, const View& view, const RenderSettings& settings,
                  RenderStats* stats) override;
 
-private:
+  private:
     Mode mode_;
 };
 

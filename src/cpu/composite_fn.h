@@ -42,14 +42,16 @@ struct Common {
 };
 
 inline Common common(const RayFrame& f, const uint8_t* visible) {
-    return {f.scene->classification.get(), visible, f.inv_gradient_max,
+    return {f.scene->classification.get(),     visible,           f.inv_gradient_max,
             f.settings->termination_threshold, to_vec3f(f.light), to_vec3f(f.half)};
 }
 
 class Raycast1 {
-public:
+  public:
     explicit Raycast1(const Common& c)
-        : c_(c), table_(&c.classification->materials()), by_gradient_(table_->gradient_bins() > 1) {}
+        : c_(c),
+          table_(&c.classification->materials()),
+          by_gradient_(table_->gradient_bins() > 1) {}
     void begin() { acc_.reset(); }
     void gap() {}
     bool relevant(int64_t brick) const { return c_.visible[brick] != 0; }
@@ -57,11 +59,13 @@ public:
     bool visit(GridSample& s, double, double to_next, const G& gradient) {
         if (to_next <= 0) return true;
         if (by_gradient_) gradient(s);
-        const Material& m = table_->lookup(s.density, float(s.gradient_length * c_.inv_gradient_max));
+        const Material& m =
+            table_->lookup(s.density, float(s.gradient_length * c_.inv_gradient_max));
         if (m.transparent()) return true;
         if (m.needs_lighting()) gradient(s);
-        const LightTerms lt = m.needs_lighting() ? light_terms(s.gradient, s.gradient_length, c_.light, c_.half)
-                                                  : LightTerms{};
+        const LightTerms lt = m.needs_lighting()
+                                  ? light_terms(s.gradient, s.gradient_length, c_.light, c_.half)
+                                  : LightTerms{};
         const Rgb q = shade(m, lt.n_dot_l, lt.n_dot_h);
         const double w = segment_emission_weight(m.tau, to_next);
         return acc_.add(q.r * w, q.g * w, q.b * w, segment_alpha(m.tau, to_next), c_.threshold);
@@ -69,7 +73,7 @@ public:
     bool terminated() const { return acc_.stopped; }
     void finish(float* p) const { acc_.finish(p); }
 
-private:
+  private:
     Common c_;
     const MaterialTable* table_;
     bool by_gradient_;
@@ -95,9 +99,11 @@ inline bool segment_may_be_visible(const Visibility& v, float a, float b) {
 }
 
 class Raycast2 {
-public:
+  public:
     explicit Raycast2(const Common& c)
-        : c_(c), segments_(&c.classification->segments()), visibility_(&c.classification->visibility()) {
+        : c_(c),
+          segments_(&c.classification->segments()),
+          visibility_(&c.classification->visibility()) {
         lights_.light = c.light;
         lights_.half = c.half;
     }
@@ -114,9 +120,11 @@ public:
         if (prev_.has_segment() && segment_may_be_visible(*visibility_, front.density, s.density)) {
             gradient(front);
             gradient(s);
-            const RgbaD r = segments_->integrate(segment_sample(front, c_.inv_gradient_max),
-                                                 segment_sample(s, c_.inv_gradient_max), prev_.length, lights_);
-            if (r.a > 0 || r.r > 0 || r.g > 0 || r.b > 0) go = acc_.add(r.r, r.g, r.b, r.a, c_.threshold);
+            const RgbaD r =
+                segments_->integrate(segment_sample(front, c_.inv_gradient_max),
+                                     segment_sample(s, c_.inv_gradient_max), prev_.length, lights_);
+            if (r.a > 0 || r.r > 0 || r.g > 0 || r.b > 0)
+                go = acc_.add(r.r, r.g, r.b, r.a, c_.threshold);
         }
         prev_.advance(s, to_next);
         return go;
@@ -124,7 +132,7 @@ public:
     bool terminated() const { return acc_.stopped; }
     void finish(float* p) const { acc_.finish(p); }
 
-private:
+  private:
     Common c_;
     const SegmentIntegrator* segments_;
     const Visibility* visibility_;
@@ -134,7 +142,7 @@ private:
 };
 
 class RaycastPreint {
-public:
+  public:
     RaycastPreint(const Common& c, const PreIntegrationTable* table, bool lit)
         : c_(c), table_(table), lit_(lit) {}
     void begin() {
@@ -150,20 +158,23 @@ public:
         const double length = prev_.length;
         if (prev_.has_segment()) {
             const PreIntegrated e = table_->lookup(front.density, s.density);
-            if (e.alpha > 0 || !(e.emission == Rgb{}) || !(e.diffuse == Rgb{}) || !(e.specular == Rgb{})) {
+            if (e.alpha > 0 || !(e.emission == Rgb{}) || !(e.diffuse == Rgb{}) ||
+                !(e.specular == Rgb{})) {
                 LightTerms lt;
                 float gloss = 1;
                 if (lit_) {
                     gradient(front);
                     gradient(s);
                     // The normal of the segment: the mean of its ends' gradients.
-                    const float3 g{0.5f * (front.gradient.x + s.gradient.x), 0.5f * (front.gradient.y + s.gradient.y),
+                    const float3 g{0.5f * (front.gradient.x + s.gradient.x),
+                                   0.5f * (front.gradient.y + s.gradient.y),
                                    0.5f * (front.gradient.z + s.gradient.z)};
                     const float len = std::sqrt(g.x * g.x + g.y * g.y + g.z * g.z);
                     lt = light_terms(g, len, c_.light, c_.half);
                     gloss = table_->glossiness(0.5f * (front.density + s.density));
                 }
-                const double spec = lt.n_dot_h > 0 ? double(specular_power(lt.n_dot_h, gloss)) : 0.0;
+                const double spec =
+                    lt.n_dot_h > 0 ? double(specular_power(lt.n_dot_h, gloss)) : 0.0;
                 double cr = e.emission.r + e.diffuse.r * lt.n_dot_l + e.specular.r * spec;
                 double cg = e.emission.g + e.diffuse.g * lt.n_dot_l + e.specular.g * spec;
                 double cb = e.emission.b + e.diffuse.b * lt.n_dot_l + e.specular.b * spec;
@@ -186,7 +197,7 @@ public:
     bool terminated() const { return acc_.stopped; }
     void finish(float* p) const { acc_.finish(p); }
 
-private:
+  private:
     Common c_;
     const PreIntegrationTable* table_;
     bool lit_;

@@ -22,10 +22,13 @@ inline LightTerms light_terms(const float3& gradient, float length, const Vec3f&
             std::fabs(nx * half.x + ny * half.y + nz * half.z)};
 }
 
-inline Vec3f to_vec3f(const Vec3& v) { return {float(v.x), float(v.y), float(v.z)}; }
+inline Vec3f to_vec3f(const Vec3& v) {
+    return {float(v.x), float(v.y), float(v.z)};
+}
 
 inline SegmentSample segment_sample(const GridSample& s, double inv_gradient_max) {
-    return {s.density, float(s.gradient_length * inv_gradient_max),
+    return {s.density,
+            float(s.gradient_length * inv_gradient_max),
             {-s.gradient.x, -s.gradient.y, -s.gradient.z}};
 }
 

@@ -24,7 +24,7 @@ struct BrickFilter {
 };
 
 class Extremum {
-public:
+  public:
     Extremum(bool maximum, const BrickFilter& f) : maximum_(maximum), filter_(f) {}
     void begin() {
         value_ = maximum_ ? -1.0f : 2.0f;
@@ -45,7 +45,7 @@ public:
         p[3] = 1;
     }
 
-private:
+  private:
     bool maximum_;
     BrickFilter filter_;
     float value_ = 0;
@@ -54,7 +54,7 @@ private:
 
 // Average density along the ray inside the volume: the trapezoid rule over the segments.
 class Average {
-public:
+  public:
     void begin() {
         sum_ = length_ = 0;
         have_prev_ = false;
@@ -80,7 +80,7 @@ public:
         p[3] = 1;
     }
 
-private:
+  private:
     double sum_ = 0, length_ = 0, prev_length_ = 0;
     float prev_ = 0;
     bool have_prev_ = false;
@@ -88,11 +88,15 @@ private:
 
 // First sample at or above the threshold, shown in the TF's surface colour at that point.
 class FirstHit {
-public:
+  public:
     FirstHit(const RayFrame& f, const BrickFilter& filter)
-        : classification_(f.scene->classification.get()), filter_(filter),
-          threshold_(float(f.settings->hit_threshold)), inv_g_(f.inv_gradient_max),
-          light_(to_vec3f(f.light)), half_(to_vec3f(f.half)), sx_(f.scene->volume->spacing().x) {}
+        : classification_(f.scene->classification.get()),
+          filter_(filter),
+          threshold_(float(f.settings->hit_threshold)),
+          inv_g_(f.inv_gradient_max),
+          light_(to_vec3f(f.light)),
+          half_(to_vec3f(f.half)),
+          sx_(f.scene->volume->spacing().x) {}
     void begin() { hit_ = false; }
     void gap() {}
     bool relevant(int64_t b) const { return filter_.relevant(b); }
@@ -101,7 +105,8 @@ public:
         if (s.density < threshold_) return true;
         gradient(s);
         const LightTerms lt = light_terms(s.gradient, s.gradient_length, light_, half_);
-        const Material& m = classification_->materials().lookup(s.density, float(s.gradient_length * inv_g_));
+        const Material& m =
+            classification_->materials().lookup(s.density, float(s.gradient_length * inv_g_));
         color_ = surface_color(m, lt.n_dot_l, lt.n_dot_h, sx_);
         hit_ = true;
         return false;
@@ -112,7 +117,7 @@ public:
         p[0] = color_.r, p[1] = color_.g, p[2] = color_.b, p[3] = 1;
     }
 
-private:
+  private:
     const Classification* classification_;
     BrickFilter filter_;
     float threshold_;
@@ -124,10 +129,11 @@ private:
 };
 
 template <class T>
-double density_at(const GridSampler<T>& s, Interpolation interp, const Vec3& o, const Vec3& d, double t,
-                  const double inv_sp[3]) {
-    return s.sample(interp, (o.x + d.x * t) * inv_sp[0], (o.y + d.y * t) * inv_sp[1],
-                    (o.z + d.z * t) * inv_sp[2], false)
+double density_at(const GridSampler<T>& s, Interpolation interp, const Vec3& o, const Vec3& d,
+                  double t, const double inv_sp[3]) {
+    return s
+        .sample(interp, (o.x + d.x * t) * inv_sp[0], (o.y + d.y * t) * inv_sp[1],
+                (o.z + d.z * t) * inv_sp[2], false)
         .density;
 }
 
@@ -152,7 +158,8 @@ bool find_iso(const GridSampler<T>& sampler, const Scene& scene, const RenderSet
             // Bisection to a bracket below 1e-4 voxel (of the finest spacing).
             while (hi - lo > 1e-4 * min_spacing) {
                 const double mid = 0.5 * (lo + hi);
-                const double fm = density_at(sampler, settings.interpolation, o, d, mid, inv_sp) - iso;
+                const double fm =
+                    density_at(sampler, settings.interpolation, o, d, mid, inv_sp) - iso;
                 if ((fm < 0) == (flo < 0) && fm != 0) {
                     lo = mid;
                     flo = fm;
@@ -206,15 +213,16 @@ Image render_iso(const RayFrame& frame, const View& view, RenderStats* stats) {
             ++n_rays;
             if (!find_iso(sampler, scene, settings, o, d, t0, t1, frame.step, &t)) continue;
             ++n_hits;
-            const GridSample s = sampler.linear((o.x + d.x * t) * inv_sp[0], (o.y + d.y * t) * inv_sp[1],
-                                                (o.z + d.z * t) * inv_sp[2], true);
+            const GridSample s =
+                sampler.linear((o.x + d.x * t) * inv_sp[0], (o.y + d.y * t) * inv_sp[1],
+                               (o.z + d.z * t) * inv_sp[2], true);
             const LightTerms lt = light_terms(s.gradient, s.gradient_length, light, half);
             const double diffuse = ph.ambient + ph.diffuse * lt.n_dot_l;
             const double spec = ph.specular * std::pow(double(lt.n_dot_h), ph.exponent);
             const Rgb& c = settings.iso_color;
             image.set(px, py, float(std::min(1.0, c.r * diffuse + spec)),
-                      float(std::min(1.0, c.g * diffuse + spec)), float(std::min(1.0, c.b * diffuse + spec)),
-                      1.0f);
+                      float(std::min(1.0, c.g * diffuse + spec)),
+                      float(std::min(1.0, c.b * diffuse + spec)), 1.0f);
         }
         rays += n_rays;
         hits += n_hits;
@@ -228,17 +236,22 @@ Image render_iso(const RayFrame& frame, const View& view, RenderStats* stats) {
 
 std::string ProjectionRenderer::name() const {
     switch (mode_) {
-        case Mode::Maximum: return "mip";
-        case Mode::Minimum: return "minip";
-        case Mode::Average: return "xray";
-        case Mode::FirstHit: return "first-hit";
-        case Mode::Iso: break;
+        case Mode::Maximum:
+            return "mip";
+        case Mode::Minimum:
+            return "minip";
+        case Mode::Average:
+            return "xray";
+        case Mode::FirstHit:
+            return "first-hit";
+        case Mode::Iso:
+            break;
     }
     return "iso";
 }
 
-Image ProjectionRenderer::render(const Scene& scene, const View& view, const RenderSettings& settings,
-                                 RenderStats* stats) {
+Image ProjectionRenderer::render(const Scene& scene, const View& view,
+                                 const RenderSettings& settings, RenderStats* stats) {
     FrameScope frame_scope(name(), settings, view, stats);
     RenderStats& st = frame_scope.stats();
     const RayFrame frame = make_frame(scene, view, settings, step_length(scene, settings));
@@ -258,12 +271,17 @@ Image ProjectionRenderer::render(const Scene& scene, const View& view, const Ren
             case Mode::Minimum: {
                 BrickFilter none;
                 const bool maximum = mode_ == Mode::Maximum;
-                return cast_rays<Extremum>(frame, view, false, sampler, [&] { return Extremum(maximum, none); }, &st);
+                return cast_rays<Extremum>(
+                    frame, view, false, sampler, [&] { return Extremum(maximum, none); }, &st);
             }
-            case Mode::Average: return cast_rays<Average>(frame, view, false, sampler, [] { return Average(); }, &st);
+            case Mode::Average:
+                return cast_rays<Average>(
+                    frame, view, false, sampler, [] { return Average(); }, &st);
             case Mode::FirstHit:
-                return cast_rays<FirstHit>(frame, view, skip, sampler, [&] { return FirstHit(frame, filter); }, &st);
-            case Mode::Iso: break;
+                return cast_rays<FirstHit>(
+                    frame, view, skip, sampler, [&] { return FirstHit(frame, filter); }, &st);
+            case Mode::Iso:
+                break;
         }
         return render_iso<T>(frame, view, &st);
     });

@@ -10,7 +10,7 @@
 namespace vvis {
 
 class ProjectionRenderer : public Renderer {
-public:
+  public:
     enum class Mode { Maximum, Minimum, Average, FirstHit, Iso };
     explicit ProjectionRenderer(Mode mode) : mode_(mode) {}
     std::string name() const override;
@@ -18,7 +18,7 @@ public:
     Image render(const Scene& scene, const View& view, const RenderSettings& settings,
                  RenderStats* stats) override;
 
-private:
+  private:
     Mode mode_;
 };
 

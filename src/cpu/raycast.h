@@ -45,10 +45,10 @@ struct RayFrame {
     const Scene* scene = nullptr;
     const RenderSettings* settings = nullptr;
     Camera camera;
-    double step = 1;        // world units between samples
+    double step = 1;  // world units between samples
     double spacing[3] = {1, 1, 1};
     double inv_gradient_max = 0;  // normalises gradient length for the TF axis
-    Vec3 light, half;       // unit vectors, towards the light
+    Vec3 light, half;             // unit vectors, towards the light
 };
 
 RayFrame make_frame(const Scene& scene, const View& view, const RenderSettings& settings,
@@ -66,8 +66,10 @@ inline double exit_distance(const Vec3& o, const Vec3& d, const double lo[3], co
     const double oo[3] = {o.x, o.y, o.z}, dd[3] = {d.x, d.y, d.z};
     double t = 1e300;
     for (int a = 0; a < 3; ++a) {
-        if (dd[a] > 0) t = std::min(t, (hi[a] * spacing[a] - oo[a]) / dd[a]);
-        else if (dd[a] < 0) t = std::min(t, (lo[a] * spacing[a] - oo[a]) / dd[a]);
+        if (dd[a] > 0)
+            t = std::min(t, (hi[a] * spacing[a] - oo[a]) / dd[a]);
+        else if (dd[a] < 0)
+            t = std::min(t, (lo[a] * spacing[a] - oo[a]) / dd[a]);
     }
     return t;
 }
@@ -90,80 +92,90 @@ Image cast_rays(const RayFrame& frame, const View& view, bool skipping, const Sa
     const double inv_sp[3] = {1 / frame.spacing[0], 1 / frame.spacing[1], 1 / frame.spacing[2]};
     const int64_t bsize = bricks ? bricks->brick_size() : 1;
     const double inv_bsize = 1.0 / double(bsize);
-    const int64_t bmax[3] = {bricks ? bricks->brick_dims().x - 1 : 0, bricks ? bricks->brick_dims().y - 1 : 0,
+    const int64_t bmax[3] = {bricks ? bricks->brick_dims().x - 1 : 0,
+                             bricks ? bricks->brick_dims().y - 1 : 0,
                              bricks ? bricks->brick_dims().z - 1 : 0};
 
-    tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y), [&](const tbb::blocked_range<int>& r) {
-        int64_t n_samples = 0, n_skipped = 0, n_terminated = 0, n_rays = 0;
-        RayFunction fn = make();
-        for (int t = r.begin(); t != r.end(); ++t) {
-            const int x0 = (t % tiles_x) * tile, y0 = (t / tiles_x) * tile;
-            for (int py = y0; py < std::min(y0 + tile, view.height); ++py) {
-                for (int px = x0; px < std::min(x0 + tile, view.width); ++px) {
-                    Vec3 o, d;
-                    frame.camera.ray(px, py, &o, &d);
-                    double t0, t1;
-                    if (!clip_to_box(o, d, scene.box_max, &t0, &t1)) continue;
-                    if (frame.camera.perspective) t0 = std::max(t0, 0.0);
-                    if (t1 < t0) continue;
-                    ++n_rays;
-                    fn.begin();
-                    const double step = frame.step;
-                    const int64_t last_k = int64_t(std::floor((t1 - t0) / step + 1e-9));
-                    const bool extra = t1 - (t0 + double(last_k) * step) > 1e-9 * step;
-                    const int64_t count = last_k + 1 + (extra ? 1 : 0);
-                    const auto position = [&](int64_t k) {
-                        return k <= last_k ? t0 + double(k) * step : t1;
-                    };
-                    for (int64_t k = 0; k < count; ++k) {
-                        const double tk = position(k);
-                        const double x = (o.x + d.x * tk) * inv_sp[0], y = (o.y + d.y * tk) * inv_sp[1],
-                                     z = (o.z + d.z * tk) * inv_sp[2];
-                        if (skipping) {
-                            // floor(x) / bsize == floor(x / bsize) for x >= 0; clamped.
-                            const int64_t bx = std::clamp<int64_t>(int64_t(x * inv_bsize), 0, bmax[0]);
-                            const int64_t by = std::clamp<int64_t>(int64_t(y * inv_bsize), 0, bmax[1]);
-                            const int64_t bz = std::clamp<int64_t>(int64_t(z * inv_bsize), 0, bmax[2]);
-                            const int64_t b = bricks->brick_index(bx, by, bz);
-                            if (!fn.relevant(b)) {
-                                const double lo[3] = {double(bx * bsize), double(by * bsize), double(bz * bsize)};
-                                const double hi[3] = {double((bx + 1) * bsize), double((by + 1) * bsize),
-                                                      double((bz + 1) * bsize)};
-                                const double t_exit = exit_distance(o, d, lo, hi, frame.spacing);
-                                // First position beyond the brick, then one back.
-                                int64_t next = int64_t(std::floor((t_exit - t0) / step)) + 1;
-                                next = std::max(next, k + 1);
-                                if (next - 1 > k) {
-                                    // Position k still ends the segment that enters the
-                                    // brick; the segments from k to next-1 lie inside it
-                                    // and add nothing, so the ray function forgets its
-                                    // front sample (gap) and resumes at next-1.
-                                    GridSample s = sampler.sample(settings.interpolation, x, y, z, false);
-                                    ++n_samples;
-                                    if (!fn.visit(s, tk, position(k + 1) - tk, gradient)) break;
-                                    fn.gap();
-                                    ++n_skipped;
-                                    k = next - 2;  // the loop's ++k lands on next - 1
-                                    continue;
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, tiles_x * tiles_y), [&](const tbb::blocked_range<int>& r) {
+            int64_t n_samples = 0, n_skipped = 0, n_terminated = 0, n_rays = 0;
+            RayFunction fn = make();
+            for (int t = r.begin(); t != r.end(); ++t) {
+                const int x0 = (t % tiles_x) * tile, y0 = (t / tiles_x) * tile;
+                for (int py = y0; py < std::min(y0 + tile, view.height); ++py) {
+                    for (int px = x0; px < std::min(x0 + tile, view.width); ++px) {
+                        Vec3 o, d;
+                        frame.camera.ray(px, py, &o, &d);
+                        double t0, t1;
+                        if (!clip_to_box(o, d, scene.box_max, &t0, &t1)) continue;
+                        if (frame.camera.perspective) t0 = std::max(t0, 0.0);
+                        if (t1 < t0) continue;
+                        ++n_rays;
+                        fn.begin();
+                        const double step = frame.step;
+                        const int64_t last_k = int64_t(std::floor((t1 - t0) / step + 1e-9));
+                        const bool extra = t1 - (t0 + double(last_k) * step) > 1e-9 * step;
+                        const int64_t count = last_k + 1 + (extra ? 1 : 0);
+                        const auto position = [&](int64_t k) {
+                            return k <= last_k ? t0 + double(k) * step : t1;
+                        };
+                        for (int64_t k = 0; k < count; ++k) {
+                            const double tk = position(k);
+                            const double x = (o.x + d.x * tk) * inv_sp[0],
+                                         y = (o.y + d.y * tk) * inv_sp[1],
+                                         z = (o.z + d.z * tk) * inv_sp[2];
+                            if (skipping) {
+                                // floor(x) / bsize == floor(x / bsize) for x >= 0; clamped.
+                                const int64_t bx =
+                                    std::clamp<int64_t>(int64_t(x * inv_bsize), 0, bmax[0]);
+                                const int64_t by =
+                                    std::clamp<int64_t>(int64_t(y * inv_bsize), 0, bmax[1]);
+                                const int64_t bz =
+                                    std::clamp<int64_t>(int64_t(z * inv_bsize), 0, bmax[2]);
+                                const int64_t b = bricks->brick_index(bx, by, bz);
+                                if (!fn.relevant(b)) {
+                                    const double lo[3] = {double(bx * bsize), double(by * bsize),
+                                                          double(bz * bsize)};
+                                    const double hi[3] = {double((bx + 1) * bsize),
+                                                          double((by + 1) * bsize),
+                                                          double((bz + 1) * bsize)};
+                                    const double t_exit =
+                                        exit_distance(o, d, lo, hi, frame.spacing);
+                                    // First position beyond the brick, then one back.
+                                    int64_t next = int64_t(std::floor((t_exit - t0) / step)) + 1;
+                                    next = std::max(next, k + 1);
+                                    if (next - 1 > k) {
+                                        // Position k still ends the segment that enters the
+                                        // brick; the segments from k to next-1 lie inside it
+                                        // and add nothing, so the ray function forgets its
+                                        // front sample (gap) and resumes at next-1.
+                                        GridSample s =
+                                            sampler.sample(settings.interpolation, x, y, z, false);
+                                        ++n_samples;
+                                        if (!fn.visit(s, tk, position(k + 1) - tk, gradient)) break;
+                                        fn.gap();
+                                        ++n_skipped;
+                                        k = next - 2;  // the loop's ++k lands on next - 1
+                                        continue;
+                                    }
                                 }
                             }
+                            GridSample s = sampler.sample(settings.interpolation, x, y, z, false);
+                            ++n_samples;
+                            const double to_next = k + 1 < count ? position(k + 1) - tk : 0.0;
+                            if (!fn.visit(s, tk, to_next, gradient)) break;
                         }
-                        GridSample s = sampler.sample(settings.interpolation, x, y, z, false);
-                        ++n_samples;
-                        const double to_next = k + 1 < count ? position(k + 1) - tk : 0.0;
-                        if (!fn.visit(s, tk, to_next, gradient)) break;
+                        if (fn.terminated()) ++n_terminated;
+                        float* p = image.pixel(px, py);
+                        fn.finish(p);
                     }
-                    if (fn.terminated()) ++n_terminated;
-                    float* p = image.pixel(px, py);
-                    fn.finish(p);
                 }
             }
-        }
-        samples += n_samples;
-        skipped += n_skipped;
-        terminated += n_terminated;
-        rays += n_rays;
-    });
+            samples += n_samples;
+            skipped += n_skipped;
+            terminated += n_terminated;
+            rays += n_rays;
+        });
     if (stats) {
         stats->samples = samples;
         stats->bricks_skipped = skipped;
@@ -177,14 +189,15 @@ Image cast_rays(const RayFrame& frame, const View& view, bool skipping, const Sa
 struct StatsTimer {
     std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
     double ms() const {
-        return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+            .count();
     }
 };
 
 // The bookkeeping every render() shares: the settings validated, the stats reset and
 // named, the total time measured, brightness applied once at the end.
 class FrameScope {
-public:
+  public:
     FrameScope(const std::string& renderer, const RenderSettings& settings, const View& view,
                RenderStats* stats)
         : settings_(settings), stats_(stats ? stats : &local_) {
@@ -202,7 +215,7 @@ public:
         return image;
     }
 
-private:
+  private:
     const RenderSettings& settings_;
     RenderStats local_;
     RenderStats* stats_;

@@ -8,7 +8,7 @@ namespace vvis {
 namespace {
 
 class AnalyticSampler {
-public:
+  public:
     AnalyticSampler(const std::string& field, const Dims& dims, const Spacing& spacing)
         : ml_(field == "ml"), dims_(dims), spacing_(spacing) {}
 
@@ -41,7 +41,7 @@ public:
         if (!s.has_gradient) s = sample(interp, s.x, s.y, s.z, true);
     }
 
-private:
+  private:
     bool ml_;
     Dims dims_;
     Spacing spacing_;
@@ -49,8 +49,8 @@ private:
 
 }  // namespace
 
-Image ReferenceRenderer::render(const Scene& scene, const View& view, const RenderSettings& settings,
-                                RenderStats* stats) {
+Image ReferenceRenderer::render(const Scene& scene, const View& view,
+                                const RenderSettings& settings, RenderStats* stats) {
     FrameScope frame_scope(name(), settings, view, stats);
     RenderStats& st = frame_scope.stats();
     RenderSettings s = settings;
@@ -66,13 +66,14 @@ Image ReferenceRenderer::render(const Scene& scene, const View& view, const Rend
     if (!s.analytic.empty()) {
         const AnalyticSampler sampler(s.analytic, scene.volume->dims(), scene.volume->spacing());
         // The bricks describe the grid, not the continuous field: no skipping.
-        image = cast_rays<Raycast2>(frame, view, false, sampler, [&] { return Raycast2(c); }, &st);
+        image = cast_rays<Raycast2>(
+            frame, view, false, sampler, [&] { return Raycast2(c); }, &st);
     } else {
         image = visit_voxels(*scene.volume, [&](const auto* voxels) {
             using T = std::remove_cv_t<std::remove_pointer_t<decltype(voxels)>>;
             const GridSampler<T> sampler(*scene.volume, scene.gradients.get());
-            return cast_rays<Raycast2>(frame, view, s.empty_space_skipping, sampler,
-                                       [&] { return Raycast2(c); }, &st);
+            return cast_rays<Raycast2>(
+                frame, view, s.empty_space_skipping, sampler, [&] { return Raycast2(c); }, &st);
         });
     }
     st.render_ms = rays.ms();

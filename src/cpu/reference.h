@@ -16,7 +16,7 @@ constexpr double kReferenceMaxStep = 1.0 / 64.0;
 constexpr double kReferenceTermination = 1.0 - 1e-6;
 
 class ReferenceRenderer : public Renderer {
-public:
+  public:
     std::string name() const override { return "reference"; }
     Image render(const Scene& scene, const View& view, const RenderSettings& settings,
                  RenderStats* stats) override;

@@ -37,29 +37,44 @@ void register_renderer(RendererInfo info) {
 void register_cpu_renderers() {
     using C = CompositeRenderer;
     using P = ProjectionRenderer;
-    const auto composite = [](C::Mode m) { return [m] { return std::unique_ptr<Renderer>(new C(m)); }; };
-    const auto projection = [](P::Mode m) { return [m] { return std::unique_ptr<Renderer>(new P(m)); }; };
+    const auto composite = [](C::Mode m) {
+        return [m] { return std::unique_ptr<Renderer>(new C(m)); };
+    };
+    const auto projection = [](P::Mode m) {
+        return [m] { return std::unique_ptr<Renderer>(new P(m)); };
+    };
     register_renderer({"raycast-1", "sample, classify, shade, composite (vvis Raycasting 1)", "cpu",
                        composite(C::Mode::Sample)});
-    register_renderer({"raycast-2", "exact segment integration of the 2D TF between samples (vvis "
-                                    "Raycasting 2, made exact)", "cpu", composite(C::Mode::Segment)});
-    register_renderer({"raycast-preint", "pre-integration table per segment (1D TF, gradient ranges ignored)",
-                       "cpu", composite(C::Mode::PreIntegrated)});
+    register_renderer({"raycast-2",
+                       "exact segment integration of the 2D TF between samples (vvis "
+                       "Raycasting 2, made exact)",
+                       "cpu", composite(C::Mode::Segment)});
+    register_renderer({"raycast-preint",
+                       "pre-integration table per segment (1D TF, gradient ranges ignored)", "cpu",
+                       composite(C::Mode::PreIntegrated)});
     register_renderer({"mip", "maximum intensity projection", "cpu", projection(P::Mode::Maximum)});
-    register_renderer({"minip", "minimum intensity projection", "cpu", projection(P::Mode::Minimum)});
-    register_renderer({"xray", "average density along the ray", "cpu", projection(P::Mode::Average)});
-    register_renderer({"first-hit", "first sample above --threshold, in its TF colour (closest vessel "
-                                    "projection)", "cpu", projection(P::Mode::FirstHit)});
-    register_renderer({"iso", "first crossing of --isovalue, bisection-refined, Phong shaded", "cpu",
-                       projection(P::Mode::Iso)});
-    register_renderer({"reference", "exact segment integration at step <= 1/64 in double: the yardstick",
-                       "cpu", [] { return std::unique_ptr<Renderer>(new ReferenceRenderer()); }});
-    register_renderer({"shearwarp", "shear-warp (Lacroute & Levoy 1994): run-length encoded slices, "
-                                    "bilinear, early termination, warp", "cpu",
-                       [] { return std::unique_ptr<Renderer>(new ShearWarpRenderer()); }});
+    register_renderer(
+        {"minip", "minimum intensity projection", "cpu", projection(P::Mode::Minimum)});
+    register_renderer(
+        {"xray", "average density along the ray", "cpu", projection(P::Mode::Average)});
+    register_renderer({"first-hit",
+                       "first sample above --threshold, in its TF colour (closest vessel "
+                       "projection)",
+                       "cpu", projection(P::Mode::FirstHit)});
+    register_renderer({"iso", "first crossing of --isovalue, bisection-refined, Phong shaded",
+                       "cpu", projection(P::Mode::Iso)});
+    register_renderer({"reference",
+                       "exact segment integration at step <= 1/64 in double: the yardstick", "cpu",
+                       [] { return std::unique_ptr<Renderer>(new ReferenceRenderer()); }});
+    register_renderer({"shearwarp",
+                       "shear-warp (Lacroute & Levoy 1994): run-length encoded slices, "
+                       "bilinear, early termination, warp",
+                       "cpu", [] { return std::unique_ptr<Renderer>(new ShearWarpRenderer()); }});
 }
 
-const std::vector<RendererInfo>& registered_renderers() { return entries(); }
+const std::vector<RendererInfo>& registered_renderers() {
+    return entries();
+}
 
 std::vector<std::string> renderer_names(const std::string& backend) {
     std::lock_guard<std::mutex> lock(registry_mutex());

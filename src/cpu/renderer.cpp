@@ -9,9 +9,12 @@ namespace vvis {
 
 const char* interpolation_name(Interpolation i) {
     switch (i) {
-        case Interpolation::Nearest: return "nearest";
-        case Interpolation::Linear: return "linear";
-        case Interpolation::Cubic: return "cubic";
+        case Interpolation::Nearest:
+            return "nearest";
+        case Interpolation::Linear:
+            return "linear";
+        case Interpolation::Cubic:
+            return "cubic";
     }
     return "?";
 }
@@ -30,12 +33,14 @@ void RenderSettings::validate() const {
     const auto fail = [](const std::string& field, const std::string& what) {
         throw InputError("settings", field, what);
     };
-    if (!(step > 0) || !std::isfinite(step) || step > 1e4) fail("step", "must be a positive number");
+    if (!(step > 0) || !std::isfinite(step) || step > 1e4)
+        fail("step", "must be a positive number");
     if (!(termination_threshold > 0 && termination_threshold <= 1))
         fail("termination", "the early-termination threshold must lie in (0, 1]");
     if (!(brightness >= 0 && brightness <= 255)) fail("brightness", "must lie in 0..255");
     if (!(isovalue >= 0 && isovalue <= 1)) fail("isovalue", "must be a density in [0, 1]");
-    if (!(hit_threshold >= 0 && hit_threshold <= 1)) fail("threshold", "must be a density in [0, 1]");
+    if (!(hit_threshold >= 0 && hit_threshold <= 1))
+        fail("threshold", "must be a density in [0, 1]");
     if (tile_size < 1) fail("tile", "must be at least 1");
     if (!analytic.empty() && analytic != "ml" && analytic != "sphere")
         fail("analytic", "must be ml or sphere, got '" + analytic + "'");
@@ -45,8 +50,10 @@ void View::validate() const {
     const auto fail = [](const std::string& field, const std::string& what) {
         throw InputError("view", field, what);
     };
-    if (width < 1 || height < 1 || width > 65536 || height > 65536) fail("size", "needs 1..65536 pixels per side");
-    if (!(zoom > 0) || !std::isfinite(zoom) || zoom > 1e6) fail("zoom", "must be a positive number");
+    if (width < 1 || height < 1 || width > 65536 || height > 65536)
+        fail("size", "needs 1..65536 pixels per side");
+    if (!(zoom > 0) || !std::isfinite(zoom) || zoom > 1e6)
+        fail("zoom", "must be a positive number");
     if (!std::isfinite(azimuth) || !std::isfinite(elevation)) fail("angles", "must be finite");
     if (perspective && !(field_of_view > 0 && field_of_view < 180))
         fail("fov", "the field of view must lie strictly between 0 and 180 degrees");
@@ -92,9 +99,9 @@ Scene prepare_scene(const Volume& volume, TransferFunction tf, const SceneOption
         const BrickRange& r = scene.bricks->brick(b);
         // Without gradients every sample has gradient length 0 on the TF axis.
         const float gmax = scene.gradients ? float(r.gradient_max * inv_g) : 0.0f;
-        scene.brick_visible[size_t(b)] = vis.any_visible(
-            std::max(0.0f, r.density_min - half_d), std::min(1.0f, r.density_max + half_d), 0.0f,
-            std::min(1.0f, gmax + half_g));
+        scene.brick_visible[size_t(b)] = vis.any_visible(std::max(0.0f, r.density_min - half_d),
+                                                         std::min(1.0f, r.density_max + half_d),
+                                                         0.0f, std::min(1.0f, gmax + half_g));
     }
     scene.classification = std::move(classification);
     return scene;
@@ -108,8 +115,7 @@ RayFrame make_frame(const Scene& scene, const View& view, const RenderSettings& 
     const Volume& v = *scene.volume;
     const Dims d = v.dims();
     const Spacing s = v.spacing();
-    const double extent =
-        std::max({double(d.x) * s.x, double(d.y) * s.y, double(d.z) * s.z});
+    const double extent = std::max({double(d.x) * s.x, double(d.y) * s.y, double(d.z) * s.z});
     f.camera = make_camera(view, scene.box_max, extent);
     f.step = step_world;
     f.spacing[0] = s.x;

@@ -99,7 +99,7 @@ struct SceneOptions {
 Scene prepare_scene(const Volume& volume, TransferFunction tf, const SceneOptions& options = {});
 
 class Renderer {
-public:
+  public:
     virtual ~Renderer() = default;
     virtual std::string name() const = 0;
     // Does this renderer need gradients even when the TF does not (iso shading)?

@@ -23,18 +23,23 @@ namespace vvis {
 
 struct GridSample {
     float density = 0;
-    float gradient_length = 0;  // |grad|, 1/world unit
-    float3 gradient;            // grad density (the normal is its negative)
-    bool has_gradient = false;  // gradient and gradient_length are filled in
-    double x = 0, y = 0, z = 0; // where (voxel coordinates), for a gradient fetched later
+    float gradient_length = 0;   // |grad|, 1/world unit
+    float3 gradient;             // grad density (the normal is its negative)
+    bool has_gradient = false;   // gradient and gradient_length are filled in
+    double x = 0, y = 0, z = 0;  // where (voxel coordinates), for a gradient fetched later
 };
 
 template <class T>
 class GridSampler {
-public:
+  public:
     GridSampler(const Volume& v, const GradientField* g)
-        : voxels_(v.voxels<T>()), gradients_(g), nx_(v.dims().x), ny_(v.dims().y),
-          nz_(v.dims().z), scale_(v.density_scale()), offset_(v.density_offset()) {
+        : voxels_(v.voxels<T>()),
+          gradients_(g),
+          nx_(v.dims().x),
+          ny_(v.dims().y),
+          nz_(v.dims().z),
+          scale_(v.density_scale()),
+          offset_(v.density_offset()) {
         // When every stored value maps into [0, 1] (always for uint8, for uint16 within its
         // bits), mapping after interpolating equals interpolating mapped values: one
         // multiply-add per sample instead of eight clamped ones.
@@ -46,11 +51,16 @@ public:
         return float(density_of(voxels_[index(i, j, k)], scale_, offset_));
     }
 
-    GridSample sample(Interpolation interp, double x, double y, double z, bool with_gradient) const {
+    GridSample sample(Interpolation interp, double x, double y, double z,
+                      bool with_gradient) const {
         GridSample s;
         switch (interp) {
-            case Interpolation::Nearest: s = nearest(x, y, z, with_gradient); break;
-            case Interpolation::Linear: s = linear(x, y, z, with_gradient); break;
+            case Interpolation::Nearest:
+                s = nearest(x, y, z, with_gradient);
+                break;
+            case Interpolation::Linear:
+                s = linear(x, y, z, with_gradient);
+                break;
             case Interpolation::Cubic:
                 if (with_gradient) s = linear(x, y, z, true);
                 s.density = cubic(x, y, z);
@@ -71,7 +81,8 @@ public:
     }
 
     GridSample nearest(double x, double y, double z, bool with_gradient) const {
-        const int64_t i = clampi(int64_t(std::lround(x)), nx_), j = clampi(int64_t(std::lround(y)), ny_),
+        const int64_t i = clampi(int64_t(std::lround(x)), nx_),
+                      j = clampi(int64_t(std::lround(y)), ny_),
                       k = clampi(int64_t(std::lround(z)), nz_);
         GridSample s;
         s.density = density_at_voxel(i, j, k);
@@ -94,10 +105,14 @@ public:
         const size_t c[8] = {index(i0, j0, k0), index(i1, j0, k0), index(i0, j1, k0),
                              index(i1, j1, k0), index(i0, j0, k1), index(i1, j0, k1),
                              index(i0, j1, k1), index(i1, j1, k1)};
-        const double w[8] = {(1 - fx) * (1 - fy) * (1 - fz), fx * (1 - fy) * (1 - fz),
-                             (1 - fx) * fy * (1 - fz),       fx * fy * (1 - fz),
-                             (1 - fx) * (1 - fy) * fz,       fx * (1 - fy) * fz,
-                             (1 - fx) * fy * fz,             fx * fy * fz};
+        const double w[8] = {(1 - fx) * (1 - fy) * (1 - fz),
+                             fx * (1 - fy) * (1 - fz),
+                             (1 - fx) * fy * (1 - fz),
+                             fx * fy * (1 - fz),
+                             (1 - fx) * (1 - fy) * fz,
+                             fx * (1 - fy) * fz,
+                             (1 - fx) * fy * fz,
+                             fx * fy * fz};
         GridSample s;
         double d = 0;
         if (map_after_) {
@@ -140,7 +155,8 @@ public:
                 const int64_t j = clampi(j0 - 1 + b, ny_);
                 double row = 0;
                 for (int a = 0; a < 4; ++a)
-                    row += wx[a] * density_of(voxels_[index(clampi(i0 - 1 + a, nx_), j, k)], scale_, offset_);
+                    row += wx[a] * density_of(voxels_[index(clampi(i0 - 1 + a, nx_), j, k)], scale_,
+                                              offset_);
                 plane += wy[b] * row;
             }
             sum += wz[c] * plane;
@@ -152,19 +168,22 @@ public:
     // the cell's lower corner, fraction t in [0, 1), a = -0.75.
     static void keys_weights(double t, double w[4]) {
         constexpr double a = -0.75;
-        const auto near = [](double s) { return ((a + 2) * s - (a + 3)) * s * s + 1; };       // |s| <= 1
-        const auto far = [](double s) { return ((a * s - 5 * a) * s + 8 * a) * s - 4 * a; };  // 1 < |s| < 2
+        const auto near = [](double s) { return ((a + 2) * s - (a + 3)) * s * s + 1; };  // |s| <= 1
+        const auto far = [](double s) {
+            return ((a * s - 5 * a) * s + 8 * a) * s - 4 * a;
+        };  // 1 < |s| < 2
         w[0] = far(1 + t);
         w[1] = near(t);
         w[2] = near(1 - t);
         w[3] = far(2 - t);
     }
 
-private:
+  private:
     size_t index(int64_t i, int64_t j, int64_t k) const { return size_t(i + nx_ * (j + ny_ * k)); }
     static int64_t clampi(int64_t i, int64_t n) { return i < 0 ? 0 : (i >= n ? n - 1 : i); }
     // Lower cell corner and fraction; the last cell absorbs the upper border.
-    static inline __attribute__((always_inline)) void split(double x, int64_t n, int64_t* i0, double* f) {
+    static inline __attribute__((always_inline)) void split(double x, int64_t n, int64_t* i0,
+                                                            double* f) {
         // Samples lie in [0, n-1] up to rounding; truncation is floor there.
         int64_t i = x > 0 ? int64_t(x) : 0;
         const int64_t top = n > 1 ? n - 2 : 0;

@@ -30,11 +30,16 @@ Volume random_volume(std::mt19937_64& rng) {
     const Spacing spacing{sp(rng), sp(rng), sp(rng)};
     Volume v;
     switch (kind(rng)) {
-        case 0: v = make_constant(d, VoxelType::UInt8, double(rng() % 256), spacing); break;
-        case 1: v = make_noise(d, VoxelType::UInt8, rng(), 0, 255); break;
+        case 0:
+            v = make_constant(d, VoxelType::UInt8, double(rng() % 256), spacing);
+            break;
+        case 1:
+            v = make_noise(d, VoxelType::UInt8, rng(), 0, 255);
+            break;
         case 2: {  // 16-bit extremes
             v = Volume(d, VoxelType::UInt16, spacing);
-            for (int64_t i = 0; i < v.voxel_count(); ++i) v.voxels<uint16_t>()[i] = (rng() & 1) ? 65535 : 0;
+            for (int64_t i = 0; i < v.voxel_count(); ++i)
+                v.voxels<uint16_t>()[i] = (rng() & 1) ? 65535 : 0;
             break;
         }
         default: {  // float with NaN and infinities
@@ -43,7 +48,8 @@ Volume random_volume(std::mt19937_64& rng) {
             const float specials[] = {std::numeric_limits<float>::quiet_NaN(),
                                       std::numeric_limits<float>::infinity(),
                                       -std::numeric_limits<float>::infinity(), 3e38f, -3e38f};
-            for (int k = 0; k < 1 + int(rng() % 6); ++k) p[rng() % uint64_t(v.voxel_count())] = specials[rng() % 5];
+            for (int k = 0; k < 1 + int(rng() % 6); ++k)
+                p[rng() % uint64_t(v.voxel_count())] = specials[rng() % 5];
             break;
         }
     }
@@ -65,7 +71,9 @@ TransferFunction random_tf(std::mt19937_64& rng) {
             BoxItem b;
             b.density = {a, std::min(1.0, a + w)};
             b.gradient = {0, rng() % 2 ? 1.0 : u(rng)};
-            const auto c = [&] { return float(rng() % 4 == 0 ? 0.0 : log_uniform(rng, 1e-6, 1e3)); };
+            const auto c = [&] {
+                return float(rng() % 4 == 0 ? 0.0 : log_uniform(rng, 1e-6, 1e3));
+            };
             b.emissive = {c(), c(), c()};
             b.diffuse = {c(), c(), c()};
             b.specular = {c(), c(), c()};
@@ -76,7 +84,8 @@ TransferFunction random_tf(std::mt19937_64& rng) {
             CurveItem c;
             double d = a;
             for (int p = 0; p < 1 + int(rng() % 4); ++p) {
-                c.points.push_back({d, {float(u(rng)), float(u(rng)), float(u(rng))}, rng() % 3 ? u(rng) : 1.0});
+                c.points.push_back(
+                    {d, {float(u(rng)), float(u(rng)), float(u(rng))}, rng() % 3 ? u(rng) : 1.0});
                 d = std::min(1.0, d + w * u(rng));
             }
             c.shading = {u(rng), u(rng), u(rng), log_uniform(rng, 1e-3, 500)};
@@ -103,9 +112,15 @@ View random_view(std::mt19937_64& rng) {
     v.height = 2 + int(rng() % 6);
     std::uniform_real_distribution<double> angle(-180, 180);
     switch (rng() % 4) {
-        case 0: v.azimuth = 90.0 * double(rng() % 4), v.elevation = 90.0 * (double(rng() % 3) - 1); break;
-        case 1: v.azimuth = 45, v.elevation = 45; break;
-        case 2: v.azimuth = angle(rng), v.elevation = angle(rng) / 2; break;
+        case 0:
+            v.azimuth = 90.0 * double(rng() % 4), v.elevation = 90.0 * (double(rng() % 3) - 1);
+            break;
+        case 1:
+            v.azimuth = 45, v.elevation = 45;
+            break;
+        case 2:
+            v.azimuth = angle(rng), v.elevation = angle(rng) / 2;
+            break;
         default:  // perspective, the eye inside the volume
             v.perspective = true;
             v.field_of_view = 20 + double(rng() % 120);
@@ -118,7 +133,8 @@ View random_view(std::mt19937_64& rng) {
 
 void expect_sane(const Image& img, const std::string& what) {
     for (size_t i = 0; i < img.rgba.size(); i += 4) {
-        for (int c = 0; c < 4; ++c) ASSERT_TRUE(std::isfinite(img.rgba[i + c])) << what << " channel " << c;
+        for (int c = 0; c < 4; ++c)
+            ASSERT_TRUE(std::isfinite(img.rgba[i + c])) << what << " channel " << c;
         ASSERT_GE(img.rgba[i + 3], 0.0f) << what;
         ASSERT_LE(img.rgba[i + 3], 1.0f + 1e-6f) << what;
         for (int c = 0; c < 3; ++c) ASSERT_GE(img.rgba[i + c], 0.0f) << what;
@@ -145,7 +161,8 @@ TEST(Stress, TenThousandRandomCasesStayFinite) {
             if (s.step < 1e-2) view.width = view.height = 2;
             if (name == "shearwarp") view.perspective = false;  // orthographic only (says so)
             s.interpolation = Interpolation(rng() % 3);
-            s.termination_threshold = rng() % 3 == 0 ? 1.0 : 0.5 + 0.5 * double(rng() % 1000) / 1000;
+            s.termination_threshold =
+                rng() % 3 == 0 ? 1.0 : 0.5 + 0.5 * double(rng() % 1000) / 1000;
             s.empty_space_skipping = rng() % 2;
             s.isovalue = s.hit_threshold = double(rng() % 1000) / 1000;
             const Image img = create_renderer(name)->render(scene, view, s, nullptr);
@@ -175,7 +192,8 @@ TEST(Stress, ErrorDoesNotGrowAsTheStepHalves) {
         double previous = 1e30;
         for (double step : {2.0, 1.0, 0.5, 0.25}) {
             s.step = step;
-            const double e = rmse(create_renderer("raycast-2")->render(scene, view, s, nullptr), ref);
+            const double e =
+                rmse(create_renderer("raycast-2")->render(scene, view, s, nullptr), ref);
             EXPECT_LE(e, previous + 0.01) << "case " << c << " step " << step;
             previous = e;
         }
@@ -210,7 +228,9 @@ TEST(Stress, EarlyTerminationErrorIsBounded) {
         const Image early = create_renderer("raycast-2")->render(scene, view, s, nullptr);
         // Colour per unit opacity is emissive / absorptivity for a constant box.
         const double per_alpha = e / b.absorptivity;
-        EXPECT_LE(max_abs_error(full, early), (1 - s.termination_threshold) * per_alpha * (1 + 1e-5) + 1e-7) << c;
+        EXPECT_LE(max_abs_error(full, early),
+                  (1 - s.termination_threshold) * per_alpha * (1 + 1e-5) + 1e-7)
+            << c;
     }
 }
 
