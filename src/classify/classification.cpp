@@ -1,5 +1,7 @@
 #include "classify/classification.h"
 
+#include <tbb/task_arena.h>
+
 #include <tuple>
 
 #include "core/error.h"
@@ -26,7 +28,12 @@ const PreIntegrationTable& Classification::preintegration(double delta, int bins
         o.bins = bins;
         o.delta = delta;
         o.color = color;
-        it = cache_.emplace(key, std::make_unique<PreIntegrationTable>(*tf_, sx_, o)).first;
+        // Built under the lock with tbb inside: isolate it, so this thread never picks up
+        // another task that asks the cache again while it waits.
+        std::unique_ptr<PreIntegrationTable> table;
+        tbb::this_task_arena::isolate(
+            [&] { table = std::make_unique<PreIntegrationTable>(*tf_, sx_, o); });
+        it = cache_.emplace(key, std::move(table)).first;
     }
     return *it->second;
 }

@@ -97,6 +97,9 @@ struct SceneOptions {
 // Builds the scene's derived fields for a transfer function: gradients only when the TF
 // (or options) needs them, bricks always, brick visibility from the classification.
 Scene prepare_scene(const Volume& volume, TransferFunction tf, const SceneOptions& options = {});
+// The scene points at the volume: a temporary would dangle.
+Scene prepare_scene(Volume&& volume, TransferFunction tf,
+                    const SceneOptions& options = {}) = delete;
 
 class Renderer {
   public:
