@@ -37,9 +37,7 @@ double median(std::vector<double> v) {
 
 void run(const BenchOptions& o) {
     int width = 0, height = 0;
-    if (std::sscanf(o.size.c_str(), "%dx%d", &width, &height) != 2 || width < 1 || height < 1 ||
-        width > 8192 || height > 8192)
-        throw InputError("command line", "--size", "needs WxH, got '" + o.size + "'");
+    parse_image_size(o.size, "--size", &width, &height);
     if (o.runs < 1) throw InputError("command line", "--runs", "needs at least 1");
     std::vector<std::string> names;
     if (o.renderers.empty()) {

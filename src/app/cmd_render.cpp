@@ -88,10 +88,7 @@ void run(const RenderOptions& o) {
                              "' is not available yet: the GL back ends (egl, osmesa) "
                              "come with the GL renderers; this build renders on the CPU only");
     int width = 0, height = 0;
-    if (std::sscanf(o.size.c_str(), "%dx%d", &width, &height) != 2 || width < 1 || height < 1 ||
-        width > 16384 || height > 16384)
-        throw InputError("command line", "--size",
-                         "needs WxH with 1 <= W, H <= 16384, got '" + o.size + "'");
+    parse_image_size(o.size, "--size", &width, &height);
     if (!io::iends_with(o.out, ".png") && !io::iends_with(o.out, ".tif") &&
         !io::iends_with(o.out, ".tiff"))
         throw InputError(o.out, "--output", "needs a .png, .tif or .tiff file name");

@@ -32,4 +32,7 @@ Spacing parse_spacing(const std::string& text, const std::string& field);
 
 std::string human_bytes(double bytes);
 
+// Parses an image size "WxH" with 1 <= W, H <= 16384; throws InputError naming `field`.
+void parse_image_size(const std::string& text, const std::string& field, int* width, int* height);
+
 }  // namespace vvis::app

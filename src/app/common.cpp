@@ -32,6 +32,14 @@ Spacing parse_spacing(const std::string& text, const std::string& field) {
     return s;
 }
 
+void parse_image_size(const std::string& text, const std::string& field, int* width, int* height) {
+    char rest = 0;
+    if (std::sscanf(text.c_str(), "%dx%d%c", width, height, &rest) != 2 || *width < 1 ||
+        *height < 1 || *width > 16384 || *height > 16384)
+        throw InputError("command line", field,
+                         "needs WxH with 1 <= W, H <= 16384, got '" + text + "'");
+}
+
 std::string human_bytes(double bytes) {
     const char* units[] = {"B", "KiB", "MiB", "GiB", "TiB"};
     int u = 0;

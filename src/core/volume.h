@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/memory.h"
@@ -120,35 +121,32 @@ class Volume {
     double rescale_slope_ = 1, rescale_intercept_ = 0;
 };
 
-// Type dispatch: calls f(const T* voxels) with the volume's element type.
-template <class F>
-decltype(auto) visit_voxels(const Volume& v, F&& f) {
+// Type dispatch: calls f(T* voxels) (const T* for a const Volume) with the volume's
+// element type.
+namespace detail {
+template <class V, class F>
+decltype(auto) visit_voxels(V& v, F&& f) {
     switch (v.type()) {
         case VoxelType::UInt8:
-            return f(v.voxels<uint8_t>());
+            return f(v.template voxels<uint8_t>());
         case VoxelType::UInt16:
-            return f(v.voxels<uint16_t>());
+            return f(v.template voxels<uint16_t>());
         case VoxelType::Int16:
-            return f(v.voxels<int16_t>());
+            return f(v.template voxels<int16_t>());
         case VoxelType::Float32:
             break;
     }
-    return f(v.voxels<float>());
+    return f(v.template voxels<float>());
 }
+}  // namespace detail
 
 template <class F>
+decltype(auto) visit_voxels(const Volume& v, F&& f) {
+    return detail::visit_voxels(v, std::forward<F>(f));
+}
+template <class F>
 decltype(auto) visit_voxels(Volume& v, F&& f) {
-    switch (v.type()) {
-        case VoxelType::UInt8:
-            return f(v.voxels<uint8_t>());
-        case VoxelType::UInt16:
-            return f(v.voxels<uint16_t>());
-        case VoxelType::Int16:
-            return f(v.voxels<int16_t>());
-        case VoxelType::Float32:
-            break;
-    }
-    return f(v.voxels<float>());
+    return detail::visit_voxels(v, std::forward<F>(f));
 }
 
 }  // namespace vvis
