@@ -45,30 +45,12 @@ struct Case {
 }  // namespace
 
 int main(int argc, char** argv) {
-    int size = 512, views = 8, runs = 3;
-    std::string out = "out/bench-render",
-                sample = std::string(VVIS_SOURCE_DIR) + "/data/brainsmall.dat";
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        const bool v = i + 1 < argc;
-        if (a == "--size" && v)
-            size = std::atoi(argv[++i]);
-        else if (a == "--views" && v)
-            views = std::atoi(argv[++i]);
-        else if (a == "--runs" && v)
-            runs = std::atoi(argv[++i]);
-        else if (a == "--out" && v)
-            out = argv[++i];
-        else if (a == "--sample" && v)
-            sample = argv[++i];
-        else {
-            std::fprintf(
-                stderr, "usage: %s [--size N] [--views V] [--runs R] [--out DIR] [--sample FILE]\n",
-                argv[0]);
-            return 2;
-        }
-    }
-    if (size < 8 || views < 1 || runs < 1) return 2;
+    bench::RenderBenchOptions opts;
+    opts.out = "out/bench-render";
+    if (!bench::parse_render_bench_options(argc, argv, true, &opts)) return 2;
+    const int size = opts.size, views = opts.views, runs = opts.runs;
+    const std::string& out = opts.out;
+    const std::string& sample = opts.sample;
     if (std::system(("mkdir -p '" + out + "'").c_str()) != 0) return 1;
     set_progress_enabled(false);
     register_cpu_renderers();

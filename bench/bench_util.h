@@ -4,7 +4,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <functional>
+#include <string>
 #include <vector>
 
 namespace vvis::bench {
@@ -35,6 +38,38 @@ inline const char* marschner_lobb_ramp_tf() {
     <shading ambient="0.2" diffuse="0.7" specular="0.3" exponent="20"/>
   </curve>
 </vvis-transfer-function>)";
+}
+
+// The options the rendering benches share: --size N --views V --runs R --sample FILE and,
+// where out is non-null, --out DIR. False (after printing the usage) on anything else.
+struct RenderBenchOptions {
+    int size = 512, views = 8, runs = 3;
+    std::string out;
+    std::string sample = std::string(VVIS_SOURCE_DIR) + "/data/brainsmall.dat";
+};
+
+inline bool parse_render_bench_options(int argc, char** argv, bool with_out,
+                                       RenderBenchOptions* o) {
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        const bool v = i + 1 < argc;
+        if (a == "--size" && v)
+            o->size = std::atoi(argv[++i]);
+        else if (a == "--views" && v)
+            o->views = std::atoi(argv[++i]);
+        else if (a == "--runs" && v)
+            o->runs = std::atoi(argv[++i]);
+        else if (a == "--sample" && v)
+            o->sample = argv[++i];
+        else if (with_out && a == "--out" && v)
+            o->out = argv[++i];
+        else {
+            std::fprintf(stderr, "usage: %s [--size N] [--views V] [--runs R]%s [--sample FILE]\n",
+                         argv[0], with_out ? " [--out DIR]" : "");
+            return false;
+        }
+    }
+    return o->size >= 8 && o->views >= 1 && o->runs >= 1;
 }
 
 }  // namespace vvis::bench

@@ -93,26 +93,40 @@ struct PreviousSample {
     }
 };
 
-// Could the segment between densities a and b show anything (at any gradient length)?
-inline bool segment_may_be_visible(const Visibility& v, float a, float b) {
-    return v.any_visible(std::min(a, b), std::max(a, b), 0.0f, 1.0f);
-}
-
-class Raycast2 {
+// What raycast-2 and raycast-preint share: the accumulator, the front sample, brick
+// relevance and the protocol calls other than visit (raycast.h).
+class SegmentRayFunction {
   public:
-    explicit Raycast2(const Common& c)
-        : c_(c),
-          segments_(&c.classification->segments()),
-          visibility_(&c.classification->visibility()) {
-        lights_.light = c.light;
-        lights_.half = c.half;
-    }
+    explicit SegmentRayFunction(const Common& c) : c_(c) {}
     void begin() {
         acc_.reset();
         prev_.valid = false;
     }
     void gap() { prev_.valid = false; }
     bool relevant(int64_t brick) const { return c_.visible[brick] != 0; }
+    bool terminated() const { return acc_.stopped; }
+    void finish(float* p) const { acc_.finish(p); }
+
+  protected:
+    Common c_;
+    Accumulator acc_;
+    PreviousSample prev_;
+};
+
+// Could the segment between densities a and b show anything (at any gradient length)?
+inline bool segment_may_be_visible(const Visibility& v, float a, float b) {
+    return v.any_visible(std::min(a, b), std::max(a, b), 0.0f, 1.0f);
+}
+
+class Raycast2 : public SegmentRayFunction {
+  public:
+    explicit Raycast2(const Common& c)
+        : SegmentRayFunction(c),
+          segments_(&c.classification->segments()),
+          visibility_(&c.classification->visibility()) {
+        lights_.light = c.light;
+        lights_.half = c.half;
+    }
     template <class G>
     bool visit(GridSample& s, double, double to_next, const G& gradient) {
         bool go = true;
@@ -129,28 +143,17 @@ class Raycast2 {
         prev_.advance(s, to_next);
         return go;
     }
-    bool terminated() const { return acc_.stopped; }
-    void finish(float* p) const { acc_.finish(p); }
 
   private:
-    Common c_;
     const SegmentIntegrator* segments_;
     const Visibility* visibility_;
     LightDirections lights_;
-    Accumulator acc_;
-    PreviousSample prev_;
 };
 
-class RaycastPreint {
+class RaycastPreint : public SegmentRayFunction {
   public:
     RaycastPreint(const Common& c, const PreIntegrationTable* table, bool lit)
-        : c_(c), table_(table), lit_(lit) {}
-    void begin() {
-        acc_.reset();
-        prev_.valid = false;
-    }
-    void gap() { prev_.valid = false; }
-    bool relevant(int64_t brick) const { return c_.visible[brick] != 0; }
+        : SegmentRayFunction(c), table_(table), lit_(lit) {}
     template <class G>
     bool visit(GridSample& s, double, double to_next, const G& gradient) {
         bool go = true;
@@ -194,15 +197,10 @@ class RaycastPreint {
         prev_.advance(s, to_next);
         return go;
     }
-    bool terminated() const { return acc_.stopped; }
-    void finish(float* p) const { acc_.finish(p); }
 
   private:
-    Common c_;
     const PreIntegrationTable* table_;
     bool lit_;
-    Accumulator acc_;
-    PreviousSample prev_;
 };
 
 }  // namespace vvis
