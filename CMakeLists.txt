@@ -46,6 +46,42 @@ if(VVIS_CPU_SOURCES)
   set(VVIS_HAVE_CPU ON)
 endif()
 
+# ---- vvis_gl: contexts (EGL headless, OSMesa, GLFW), texture renderers, CPU image upload ----
+# GLAD is generated at build time from Debian's python3-glad (DESIGN section 5); OSMesa is
+# dlopen'ed at run time, so a machine without it still has EGL and every CPU renderer.
+file(GLOB VVIS_GL_SOURCES CONFIGURE_DEPENDS src/gl/*.cpp)
+find_program(GLAD_EXECUTABLE glad)
+find_package(OpenGL COMPONENTS EGL)
+pkg_check_modules(GLFW3 IMPORTED_TARGET glfw3)
+if(VVIS_GL_SOURCES AND VVIS_HAVE_CPU AND GLAD_EXECUTABLE AND TARGET OpenGL::EGL
+   AND TARGET PkgConfig::GLFW3)
+  set(VVIS_GLAD_DIR ${CMAKE_BINARY_DIR}/glad)
+  add_custom_command(
+    OUTPUT ${VVIS_GLAD_DIR}/src/gl.c ${VVIS_GLAD_DIR}/include/glad/gl.h
+    COMMAND ${GLAD_EXECUTABLE} --quiet --reproducible --api gl:compatibility=3.3
+            --out-path ${VVIS_GLAD_DIR} c
+    COMMENT "Generating the GL loader with glad (gl:compatibility=3.3)")
+  add_library(vvis_glad STATIC ${VVIS_GLAD_DIR}/src/gl.c)
+  target_include_directories(vvis_glad PUBLIC ${VVIS_GLAD_DIR}/include)
+  target_compile_options(vvis_glad PRIVATE -w)
+  # Shaders are compiled into the binary: each shaders/NAME.frag becomes a string constant.
+  file(GLOB VVIS_SHADER_FILES CONFIGURE_DEPENDS shaders/*.frag shaders/*.vert)
+  set(VVIS_SHADER_HEADER ${CMAKE_BINARY_DIR}/generated/gl/shader_sources.h)
+  add_custom_command(
+    OUTPUT ${VVIS_SHADER_HEADER}
+    COMMAND ${CMAKE_COMMAND} -DOUT=${VVIS_SHADER_HEADER} "-DFILES=${VVIS_SHADER_FILES}"
+            -P ${CMAKE_SOURCE_DIR}/shaders/embed.cmake
+    DEPENDS ${VVIS_SHADER_FILES} ${CMAKE_SOURCE_DIR}/shaders/embed.cmake
+    COMMENT "Embedding shaders/")
+  add_library(vvis_gl STATIC ${VVIS_GL_SOURCES} ${VVIS_SHADER_HEADER})
+  target_include_directories(vvis_gl PRIVATE ${CMAKE_BINARY_DIR}/generated)
+  target_link_libraries(vvis_gl PUBLIC vvis_cpu vvis_glad
+                        PRIVATE OpenGL::EGL PkgConfig::GLFW3 ${CMAKE_DL_LIBS} TIFF::TIFF)
+  set(VVIS_HAVE_GL ON)
+else()
+  message(STATUS "vvis_gl not built (needs glad, EGL and GLFW: scripts/install-deps)")
+endif()
+
 # ---- the vvis command line ----
 file(GLOB VVIS_APP_SOURCES CONFIGURE_DEPENDS src/app/*.cpp)
 add_executable(vvis ${VVIS_APP_SOURCES})
@@ -59,10 +95,15 @@ endif()
 if(VVIS_HAVE_CPU)
   target_link_libraries(vvis PRIVATE vvis_cpu)
 endif()
+if(VVIS_HAVE_GL)
+  target_link_libraries(vvis PRIVATE vvis_gl)
+  target_compile_definitions(vvis PRIVATE VVIS_HAVE_GL=1)
+endif()
 
 if(VVIS_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
+  include(GoogleTest)
   file(GLOB VVIS_TEST_SOURCES CONFIGURE_DEPENDS tests/*.cpp)
   add_executable(vvis_tests ${VVIS_TEST_SOURCES})
   target_link_libraries(vvis_tests PRIVATE vvis_core GTest::gtest GTest::gtest_main
@@ -73,13 +114,25 @@ if(VVIS_BUILD_TESTS)
   if(VVIS_HAVE_CPU)
     target_link_libraries(vvis_tests PRIVATE vvis_cpu)
   endif()
+  # GL tests (tests/gl/*.cpp) run headless through EGL surfaceless and OSMesa on llvmpipe;
+  # the GLFW tests need a display (scripts/test runs them under xvfb-run) and skip without.
+  file(GLOB VVIS_GL_TEST_SOURCES CONFIGURE_DEPENDS tests/gl/*.cpp)
+  if(VVIS_HAVE_GL AND VVIS_GL_TEST_SOURCES)
+    add_executable(vvis_gl_tests ${VVIS_GL_TEST_SOURCES})
+    target_include_directories(vvis_gl_tests PRIVATE tests)
+    target_link_libraries(vvis_gl_tests PRIVATE vvis_gl GTest::gtest GTest::gtest_main)
+    target_compile_definitions(vvis_gl_tests PRIVATE VVIS_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                               VVIS_SHARED_DATA="${VVIS_SHARED_DATA}"
+                               VVIS_BINARY="$<TARGET_FILE:vvis>")
+    add_dependencies(vvis_gl_tests vvis)
+    gtest_discover_tests(vvis_gl_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS gl)
+  endif()
   get_filename_component(VVIS_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" ABSOLUTE)
   target_compile_definitions(vvis_tests PRIVATE
     VVIS_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     VVIS_SHARED_DATA="${VVIS_SHARED_DATA}"
     VVIS_BINARY="$<TARGET_FILE:vvis>")
   add_dependencies(vvis_tests vvis)
-  include(GoogleTest)
   gtest_discover_tests(vvis_tests WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_TIMEOUT 60)
 
   # The stability suite (ctest -L stress): seeded, bounded to a few minutes.

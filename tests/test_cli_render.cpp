@@ -96,7 +96,7 @@ TEST(CliRender, BadOptionsExitWith2) {
     EXPECT_EQ(run_vvis("render " + kSample + out + " --size 0x10").status, 2);
     EXPECT_EQ(run_vvis("render " + kSample + out + " --interp sinc").status, 2);
     EXPECT_EQ(run_vvis("render " + kSample + " -o " + q(dir.file("x.jpg"))).status, 2);
-    const test::RunResult gl = run_vvis("render " + kSample + out + " --backend egl");
+    const test::RunResult gl = run_vvis("render " + kSample + out + " --backend directx");
     EXPECT_EQ(gl.status, 2);
     EXPECT_NE(gl.output.find("--backend"), std::string::npos) << gl.output;
     std::ifstream none(dir.file("x.png"));

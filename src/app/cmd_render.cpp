@@ -15,6 +15,10 @@
 #include "core/io/io_util.h"
 #include "core/metrics.h"
 #include "cpu/registry.h"
+#ifdef VVIS_HAVE_GL
+#include "gl/context.h"
+#include "gl/texture.h"
+#endif
 
 namespace vvis::app {
 
@@ -24,7 +28,11 @@ struct RenderOptions {
     std::vector<std::string> files;
     InputOptions input;
     std::string out, tf, renderer = "raycast-2", size = "512x512", interp = "linear";
-    std::string stats, backend = "cpu", analytic;
+    std::string stats, backend, analytic;
+    std::string texture_format = "rgba8";
+    int texture_size = 0, slices = 0, stacks = 1, device = -1;
+    double reclassify = 0.02;
+    bool gradient_aware = false;
     double step = 1, azimuth = 0, elevation = 0, zoom = 1, brightness = 128, fov = 30;
     double termination = 0.99;
     double isovalue = NAN, threshold = NAN;  // data units; NaN = automatic
@@ -81,12 +89,46 @@ void write_stats(const std::string& path, const RenderOptions& o, double setup_m
                           [&](std::FILE* f) { io::write_bytes(f, j.data(), j.size(), path); });
 }
 
-void run(const RenderOptions& o) {
-    if (o.backend != "cpu")
+}  // namespace
+
+// The renderer a --renderer / --backend pair names: CPU renderers render on the CPU, or
+// through GL (uploaded and drawn) with a GL backend; GL renderers draw with the backend
+// (EGL when none is given).
+std::unique_ptr<Renderer> create_renderer_for_backend(const std::string& name,
+                                                      const std::string& backend, int device) {
+    const RendererInfo* info = nullptr;
+    for (const RendererInfo& r : registered_renderers())
+        if (r.name == name) info = &r;
+    if (!info) return create_renderer(name);  // the error that lists the known names
+    const bool gl_renderer = info->backend == "gl";
+    if (backend.empty() || backend == "cpu") {
+        if (!gl_renderer) return create_renderer(name);
+        if (backend == "cpu")
+            throw InputError("command line", "--backend",
+                             "renderer '" + name + "' draws with GL: use --backend egl or osmesa");
+    }
+#ifdef VVIS_HAVE_GL
+    bool known = false;
+    for (const std::string& b : gl::headless_backends()) known = known || b == backend;
+    if (!backend.empty() && !known) {
+        std::string list = "cpu";
+        for (const std::string& b : gl::headless_backends()) list += ", " + b;
         throw InputError("command line", "--backend",
-                         "'" + o.backend +
-                             "' is not available yet: the GL back ends (egl, osmesa) "
-                             "come with the GL renderers; this build renders on the CPU only");
+                         "unknown back end '" + backend + "' (known: " + list + ")");
+    }
+    gl::set_default_backend(backend.empty() ? "egl" : backend, device);
+    if (gl_renderer) return create_renderer(name);  // draws with the shared context
+    return gl::make_uploading_renderer(create_renderer(name), gl::shared_context());
+#else
+    (void)device;
+    throw InputError("command line", "--backend",
+                     "this build of vvis has no GL (glad, EGL or GLFW were missing at build time)");
+#endif
+}
+
+namespace {
+
+void run(const RenderOptions& o) {
     int width = 0, height = 0;
     parse_image_size(o.size, "--size", &width, &height);
     if (!io::iends_with(o.out, ".png") && !io::iends_with(o.out, ".tif") &&
@@ -103,8 +145,15 @@ void run(const RenderOptions& o) {
     s.empty_space_skipping = !o.no_skipping;
     s.brightness = o.brightness;
     s.analytic = o.analytic;
-    std::unique_ptr<Renderer> renderer = create_renderer(o.renderer);
+    s.textures.size = o.texture_size;
+    s.textures.slices = o.slices;
+    s.textures.stacks = o.stacks;
+    s.textures.format = o.texture_format;
+    s.textures.tolerance = o.reclassify;
+    s.textures.gradient_aware = o.gradient_aware;
     s.validate();
+    std::unique_ptr<Renderer> renderer =
+        create_renderer_for_backend(o.renderer, o.backend, o.device);
     std::unique_ptr<tbb::global_control> limit;
     if (o.threads > 0)
         limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
@@ -202,7 +251,21 @@ void add_render_command(CLI::App& app) {
                   "preview mode: nearest reconstruction at half the resolution");
     cmd->add_option("--threads", o->threads, "worker threads (default: all cores)");
     cmd->add_option("--bits", o->bits, "TIFF: 8 or 16 bits per channel");
-    cmd->add_option("--backend", o->backend, "cpu (egl and osmesa are not built yet)");
+    cmd->add_option("--backend", o->backend,
+                    "cpu, egl (hardware device, else surfaceless), egl-surfaceless, egl-device, "
+                    "osmesa; default: cpu for CPU renderers, egl for GL ones");
+    cmd->add_option("--device", o->device, "egl-device: EGL device index (default 0)");
+    cmd->add_option("--texture-size", o->texture_size,
+                    "texture renderers: slice texture size, a power of two (default: fits the "
+                    "volume)");
+    cmd->add_option("--slices", o->slices, "texture renderers: slices per stack, a power of two");
+    cmd->add_option("--stacks", o->stacks, "texture renderers: 1, or 2 blended by weight");
+    cmd->add_option("--texture-format", o->texture_format, "texture: rgba8, rgba4 or rgba16f");
+    cmd->add_option("--reclassify", o->reclassify,
+                    "texture renderers: re-classify a stack when the slab length (relative) "
+                    "or light (radians) moves more than this; 0 = classify once (default 0.02)");
+    cmd->add_flag("--gradient-aware", o->gradient_aware,
+                  "texture-preint: integrate the 2D TF per slab on the CPU (vvis 6.1.1)");
     cmd->add_option("--stats", o->stats, "write RenderStats as JSON");
     cmd->add_option("--turntable", o->turntable, "K views around Y, azimuth stepping 360/K");
     add_input_options(*cmd, o->input);

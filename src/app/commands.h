@@ -8,6 +8,7 @@
 
 #include "core/volume.h"
 #include "core/volume_io.h"
+#include "cpu/renderer.h"
 
 namespace vvis::app {
 
@@ -18,6 +19,7 @@ void add_tf_command(CLI::App& app);
 void add_render_command(CLI::App& app);  // needs register_cpu_renderers() first
 void add_compare_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
+void add_budget_command(CLI::App& app);  // GL builds only (VVIS_HAVE_GL)
 
 // Options every command that reads a volume shares: --raw and --spacing.
 struct InputOptions {
@@ -31,6 +33,12 @@ ReadOptions to_read_options(const InputOptions& options);
 Spacing parse_spacing(const std::string& text, const std::string& field);
 
 std::string human_bytes(double bytes);
+
+// The renderer NAME from the registry for a --backend (cmd_render.cpp): "" = CPU renderers
+// on the CPU and GL renderers through EGL; a GL back end with a CPU renderer uploads and
+// draws its image. Unknown names and back ends are InputErrors listing the valid ones.
+std::unique_ptr<Renderer> create_renderer_for_backend(const std::string& name,
+                                                      const std::string& backend, int device);
 
 // Parses an image size "WxH" with 1 <= W, H <= 16384; throws InputError naming `field`.
 void parse_image_size(const std::string& text, const std::string& field, int* width, int* height);

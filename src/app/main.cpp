@@ -6,6 +6,9 @@
 #include "app/commands.h"
 #include "core/error.h"
 #include "cpu/registry.h"
+#ifdef VVIS_HAVE_GL
+#include "gl/texture.h"
+#endif
 
 int main(int argc, char** argv) {
     CLI::App app{"vvis: volume rendering of 3D scalar fields", "vvis"};
@@ -16,9 +19,15 @@ int main(int argc, char** argv) {
     vvis::app::add_histogram_command(app);
     vvis::app::add_tf_command(app);
     vvis::register_cpu_renderers();
+#ifdef VVIS_HAVE_GL
+    vvis::gl::register_gl_renderers();
+#endif
     vvis::app::add_render_command(app);
     vvis::app::add_compare_command(app);
     vvis::app::add_bench_command(app);
+#ifdef VVIS_HAVE_GL
+    vvis::app::add_budget_command(app);
+#endif
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

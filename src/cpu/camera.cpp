@@ -48,3 +48,12 @@ bool clip_to_box(const Vec3& origin, const Vec3& dir, const double box_max[3], d
 }
 
 }  // namespace vvis
+
+namespace vvis {
+Camera scene_camera(const Scene& scene, const View& view) {
+    const Dims d = scene.volume->dims();
+    const Spacing s = scene.volume->spacing();
+    const double extent = std::max({double(d.x) * s.x, double(d.y) * s.y, double(d.z) * s.z});
+    return make_camera(view, scene.box_max, extent);
+}
+}  // namespace vvis

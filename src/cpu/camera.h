@@ -59,3 +59,8 @@ bool clip_to_box(const Vec3& origin, const Vec3& dir, const double box_max[3], d
                  double* t1);
 
 }  // namespace vvis
+
+namespace vvis {
+// The camera of a view of a scene: make_camera with the volume's largest extent.
+Camera scene_camera(const Scene& scene, const View& view);
+}  // namespace vvis

@@ -44,6 +44,14 @@ void RenderSettings::validate() const {
     if (tile_size < 1) fail("tile", "must be at least 1");
     if (!analytic.empty() && analytic != "ml" && analytic != "sphere")
         fail("analytic", "must be ml or sphere, got '" + analytic + "'");
+    const auto pow2 = [](int n) { return n == 0 || (n >= 2 && n <= 16384 && (n & (n - 1)) == 0); };
+    if (!pow2(textures.size)) fail("texture-size", "must be a power of two in 2..16384");
+    if (!pow2(textures.slices)) fail("slices", "must be a power of two in 2..16384");
+    if (textures.stacks != 1 && textures.stacks != 2) fail("stacks", "must be 1 or 2");
+    if (textures.format != "rgba8" && textures.format != "rgba4" && textures.format != "rgba16f")
+        fail("texture-format", "must be rgba8, rgba4 or rgba16f, got '" + textures.format + "'");
+    if (!(textures.tolerance >= 0) || !std::isfinite(textures.tolerance))
+        fail("reclassify", "the re-classification tolerance must be a number >= 0");
 }
 
 void View::validate() const {

@@ -56,6 +56,17 @@ struct RenderSettings {
     // reference: the step is min(step, 1/64); analytic field instead of the grid ("" = grid).
     std::string analytic;
     int tile_size = 16;
+    // GL texture renderers (src/gl, vvis preferences 5.1): power-of-two texture size and
+    // slices per stack (0 = the next power of two at or above the volume's dimensions),
+    // stacks shown (1, or 2 blended by weight), texel format, and the relative change of
+    // the slab length a ray crosses (or of the light direction, in radians) after which
+    // the stacks are re-classified (0 = classify once, as vvis did).
+    struct Textures {
+        int size = 0, slices = 0, stacks = 1;
+        std::string format = "rgba8";  // rgba8, rgba4, rgba16f
+        double tolerance = 0.02;
+        bool gradient_aware = false;  // texture-preint: CPU slab integrals of the 2D TF
+    } textures;
 
     // Throws InputError (file "settings") for out-of-range values.
     void validate() const;
@@ -73,6 +84,10 @@ struct RenderStats {
     int64_t bricks_skipped = 0;
     int64_t rays_terminated = 0;  // early ray termination
     int threads = 0;
+    // GL texture renderers: texture memory in use and built for this frame (bytes), and
+    // how many slices were drawn.
+    int64_t texture_bytes = 0, texture_bytes_built = 0;
+    int64_t slices_drawn = 0;
 };
 
 // Everything derived from one volume and one transfer function. The gradients and bricks

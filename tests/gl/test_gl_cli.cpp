@@ -1,0 +1,91 @@
+// The GL back ends from the command line: vvis render --backend, GL renderers by name,
+// screenshots, vvis budget.
+#include "core/generators.h"
+#include "core/volume_io.h"
+#include "gl_test_util.h"
+#include "test_util.h"
+
+namespace vvis::test {
+namespace {
+
+std::string q(const std::string& s) {
+    return "'" + s + "'";
+}
+const std::string kSample = q(std::string(VVIS_SOURCE_DIR) + "/data/brainsmall.dat");
+
+// A CPU renderer through GL (uploaded, drawn, read back) writes the same 8-bit image.
+TEST(GlCli, CpuRenderersThroughEveryBackendWriteTheSameImage) {
+    TempDir dir;
+    const std::string common = " --renderer raycast-1 --size 48x40 --azimuth 30";
+    ASSERT_EQ(run_vvis("render " + kSample + common + " -o " + q(dir.file("cpu.png"))).status, 0);
+    for (const std::string b : {"egl", "egl-surfaceless", "osmesa"}) {
+        SCOPED_TRACE(b);
+        const RunResult r = run_vvis("render " + kSample + common + " --backend " + b + " -o " +
+                                     q(dir.file(b + ".png")));
+        ASSERT_EQ(r.status, 0) << r.output;
+        const Image a = read_image(dir.file("cpu.png")), c = read_image(dir.file(b + ".png"));
+        EXPECT_EQ(compare_images(a, c).max_abs, 0.0);
+    }
+}
+
+TEST(GlCli, GlRenderersRenderByNameAndSaveTiffScreenshots) {
+    TempDir dir;
+    for (const std::string name : {"texture", "texture-preint"}) {
+        SCOPED_TRACE(name);
+        const RunResult r =
+            run_vvis("render " + kSample + " --renderer " + name + " --size 40x40 --bits 16 -o " +
+                     q(dir.file(name + ".tif")) + " --stats " + q(dir.file(name + ".json")));
+        ASSERT_EQ(r.status, 0) << r.output;
+        const Image im = read_image(dir.file(name + ".tif"));
+        EXPECT_EQ(im.width, 40);
+        double alpha = 0;
+        for (size_t i = 3; i < im.rgba.size(); i += 4) alpha += im.rgba[i];
+        EXPECT_GT(alpha, 1.0);
+    }
+    // Two stacks, a float format, the gradient-aware mode.
+    for (const std::string extra :
+         {"--renderer texture --stacks 2 --texture-format rgba16f",
+          "--renderer texture-preint --gradient-aware --slices 64 --texture-size 64"}) {
+        const RunResult r = run_vvis("render " + kSample + " " + extra + " --size 32x32 -o " +
+                                     q(dir.file("x.png")));
+        EXPECT_EQ(r.status, 0) << extra << "\n" << r.output;
+    }
+}
+
+TEST(GlCli, BadBackendsAndTextureSettingsAreInputErrors) {
+    TempDir dir;
+    const std::string out = " -o " + q(dir.file("x.png")) + " --size 16x16";
+    RunResult r = run_vvis("render " + kSample + " --renderer texture --backend cpu" + out);
+    EXPECT_EQ(r.status, 2);
+    EXPECT_NE(r.output.find("GL"), std::string::npos) << r.output;
+    r = run_vvis("render " + kSample + " --backend vulkan" + out);
+    EXPECT_EQ(r.status, 2);
+    EXPECT_NE(r.output.find("osmesa"), std::string::npos) << r.output;
+    r = run_vvis("render " + kSample + " --renderer texture --slices 100" + out);
+    EXPECT_EQ(r.status, 2);
+    EXPECT_NE(r.output.find("slices"), std::string::npos) << r.output;
+    r = run_vvis("render " + kSample + " --renderer texture --texture-format rgb5" + out);
+    EXPECT_EQ(r.status, 2);
+    EXPECT_NE(r.output.find("texture-format"), std::string::npos) << r.output;
+}
+
+TEST(GlCli, BudgetPrintsThePlansAndPicksOneWithinTheBudget) {
+    TempDir dir;
+    write_volume(make_marschner_lobb(24), dir.file("ml.nrrd"));
+    const RunResult r =
+        run_vvis("budget " + q(dir.file("ml.nrrd")) +
+                 " --budget 0.5 --views 1 --size 24x24 --csv " + q(dir.file("plans.csv")));
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("best within 0.5 MiB"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("MAX_TEXTURE_SIZE"), std::string::npos) << r.output;
+    const std::string csv = [&] {
+        std::vector<uint8_t> b = read_binary(dir.file("plans.csv"));
+        return std::string(b.begin(), b.end());
+    }();
+    // 32 slices of 32 x 32 RGBA8: 128 KiB, within budget and rendered.
+    EXPECT_NE(csv.find("rgba8,32,32,1,131072,1,1,,texture,"), std::string::npos) << csv;
+    EXPECT_EQ(run_vvis("budget " + q(dir.file("ml.nrrd")) + " --budget 0").status, 2);
+}
+
+}  // namespace
+}  // namespace vvis::test
