@@ -1,10 +1,11 @@
-// vvis bench FILE: every CPU renderer of the registry on one volume and view, the median
+// vvis bench FILE: every renderer of the registry (CPU, then GL) on one volume and view, the median
 // run time of several runs beside the error against `reference` (RMSE, PSNR, max abs over
 // RGB in [0, 1], computed on the float images). Writes each image and a markdown and CSV
 // table into --out. The README's main job runs this on the bundled sample.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -41,7 +42,7 @@ void run(const BenchOptions& o) {
     if (o.runs < 1) throw InputError("command line", "--runs", "needs at least 1");
     std::vector<std::string> names;
     if (o.renderers.empty()) {
-        names = renderer_names("cpu");
+        names = renderer_names();  // CPU, then GL where it was built
     } else {
         std::string rest = o.renderers;
         for (size_t p; (p = rest.find(',')) != std::string::npos; rest = rest.substr(p + 1))
@@ -66,6 +67,9 @@ void run(const BenchOptions& o) {
     view.azimuth = o.azimuth;
     view.elevation = o.elevation;
 
+    std::error_code ec;
+    std::filesystem::create_directories(o.out, ec);
+    if (ec) throw InputError(o.out, "--out", "cannot create the folder: " + ec.message());
     std::fprintf(stderr, "bench: reference image (step 1/64, double) ...\n");
     RenderStats ref_stats;
     const Image reference = create_renderer("reference")->render(scene, view, s, &ref_stats);
@@ -87,7 +91,18 @@ void run(const BenchOptions& o) {
         ++done;
         if (name == "reference") continue;
         std::fprintf(stderr, "bench: [%zu/%zu] %s\n", done, names.size(), name.c_str());
-        std::unique_ptr<Renderer> r = create_renderer(name);
+        std::unique_ptr<Renderer> r;
+        try {
+            r = create_renderer(name);
+        } catch (const InputError&) {
+            throw;
+        } catch (const std::runtime_error& e) {
+            // A GL renderer on a machine without the GL back end: say so in the table.
+            std::snprintf(line, sizeof line, "| %s | not run: %s | - | - | - | - | - | - |\n",
+                          name.c_str(), e.what());
+            md += line;
+            continue;
+        }
         std::vector<double> ms;
         Image image;
         RenderStats st;
@@ -99,7 +114,8 @@ void run(const BenchOptions& o) {
         const ImageError e = compare_images(image, reference);
         // mip, minip, xray, first-hit and iso show other quantities than the optical model.
         const bool comparable = name == "raycast-1" || name == "raycast-2" ||
-                                name == "raycast-preint" || name == "shearwarp";
+                                name == "raycast-preint" || name == "shearwarp" ||
+                                name == "texture" || name == "texture-preint";
         if (comparable)
             std::snprintf(line, sizeof line,
                           "| %s | %.1f | %.2f | %.5f | %.4f | %lld | %lld | %lld |\n", name.c_str(),
@@ -133,7 +149,7 @@ void add_bench_command(CLI::App& app) {
     auto o = std::make_shared<BenchOptions>();
     auto* cmd = app.add_subcommand(
         "bench",
-        "run time against error: every CPU renderer on one view, median of --runs, PSNR "
+        "run time against error: every renderer on one view, median of --runs, PSNR "
         "against reference; images and renderers.md/.csv into --out");
     cmd->add_option("FILE", o->files, "volume file")->required();
     cmd->add_option("--tf", o->tf, "transfer function XML (default: automatic)");
@@ -144,7 +160,7 @@ void add_bench_command(CLI::App& app) {
     cmd->add_option("--azimuth", o->azimuth, "degrees");
     cmd->add_option("--elevation", o->elevation, "degrees");
     cmd->add_option("--renderers", o->renderers,
-                    "comma-separated subset (default: all CPU renderers)");
+                    "comma-separated subset (default: every renderer, GL ones where GL works)");
     add_input_options(*cmd, o->input);
     cmd->callback([o]() { run(*o); });
 }
