@@ -84,6 +84,8 @@ endif()
 
 # ---- the vvis command line ----
 file(GLOB VVIS_APP_SOURCES CONFIGURE_DEPENDS src/app/*.cpp)
+file(GLOB VVIS_VIEWER_SOURCES CONFIGURE_DEPENDS src/app/viewer*.cpp src/app/render_worker.cpp)
+list(REMOVE_ITEM VVIS_APP_SOURCES ${VVIS_VIEWER_SOURCES})
 add_executable(vvis ${VVIS_APP_SOURCES})
 target_link_libraries(vvis PRIVATE vvis_core)
 if(TARGET CLI11::CLI11)
@@ -98,6 +100,15 @@ endif()
 if(VVIS_HAVE_GL)
   target_link_libraries(vvis PRIVATE vvis_gl)
   target_compile_definitions(vvis PRIVATE VVIS_HAVE_GL=1)
+  # The viewer (src/app/viewer*.cpp): Dear ImGui from Debian's libimgui-dev, whose OpenGL2
+  # back end calls libGL directly (fine in the GLFW window's GLX context).
+  pkg_check_modules(IMGUI IMPORTED_TARGET imgui)
+  find_package(OpenGL COMPONENTS OpenGL)
+  if(TARGET PkgConfig::IMGUI AND TARGET OpenGL::GL)
+    target_sources(vvis PRIVATE ${VVIS_VIEWER_SOURCES})
+    target_link_libraries(vvis PRIVATE PkgConfig::IMGUI PkgConfig::GLFW3 OpenGL::GL)
+    target_compile_definitions(vvis PRIVATE VVIS_HAVE_VIEWER=1)
+  endif()
 endif()
 
 if(VVIS_BUILD_TESTS)
@@ -120,6 +131,7 @@ if(VVIS_BUILD_TESTS)
   if(VVIS_HAVE_GL AND VVIS_GL_TEST_SOURCES)
     add_executable(vvis_gl_tests ${VVIS_GL_TEST_SOURCES})
     target_include_directories(vvis_gl_tests PRIVATE tests)
+    target_sources(vvis_gl_tests PRIVATE src/app/preferences.cpp)
     target_link_libraries(vvis_gl_tests PRIVATE vvis_gl GTest::gtest GTest::gtest_main)
     target_compile_definitions(vvis_gl_tests PRIVATE VVIS_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                VVIS_SHARED_DATA="${VVIS_SHARED_DATA}"

@@ -109,7 +109,7 @@ TEST(CpuRender, IsosurfaceHitOnASphereLiesOnTheRadius) {
                 v.voxels<float>()[v.index(i, j, k)] =
                     float(std::sqrt((i - c) * (i - c) + (j - c) * (j - c) + (k - c) * (k - c)));
     v.update_value_range();  // 0 .. max distance
-    const Scene scene = prepare_scene(v, TransferFunction{}, {true, 8});
+    const Scene scene = prepare_scene(v, TransferFunction{}, {true, 8, nullptr});
     RenderSettings s;
     s.isovalue = (radius - v.value_min()) / (v.value_max() - v.value_min());
     const Vec3 centre{c, c, c};

@@ -9,6 +9,9 @@
 #ifdef VVIS_HAVE_GL
 #include "gl/texture.h"
 #endif
+#ifdef VVIS_HAVE_VIEWER
+#include "app/viewer.h"
+#endif
 
 int main(int argc, char** argv) {
     CLI::App app{"vvis: volume rendering of 3D scalar fields", "vvis"};
@@ -27,6 +30,9 @@ int main(int argc, char** argv) {
     vvis::app::add_bench_command(app);
 #ifdef VVIS_HAVE_GL
     vvis::app::add_budget_command(app);
+#endif
+#ifdef VVIS_HAVE_VIEWER
+    vvis::app::add_view_command(app);
 #endif
     try {
         app.parse(argc, argv);

@@ -41,8 +41,20 @@ Progress::~Progress() {
     }
 }
 
+namespace {
+std::atomic<ProgressObserver> g_observer{nullptr};
+std::atomic<void*> g_observer_user{nullptr};
+}  // namespace
+
+void set_progress_observer(ProgressObserver observer, void* user) {
+    g_observer_user.store(user);
+    g_observer.store(observer);
+}
+
 void Progress::advance(int64_t n) {
     const int64_t now_done = done_.fetch_add(n, std::memory_order_relaxed) + n;
+    if (const ProgressObserver o = g_observer.load(std::memory_order_relaxed))
+        o(g_observer_user.load(std::memory_order_relaxed), label_.c_str(), now_done, total_);
     if (!show_ || finished_.load(std::memory_order_relaxed)) return;
     const double fraction =
         total_ > 0 ? double(std::clamp<int64_t>(now_done, 0, total_)) / double(total_) : 1.0;

@@ -21,6 +21,12 @@ namespace vvis {
 void set_progress_enabled(bool enabled);
 bool progress_enabled();
 
+// An observer that sees every Progress, shown or not (the viewer's progress bars): called
+// from the working threads with the label, units done and total; must be thread-safe.
+// nullptr removes it.
+using ProgressObserver = void (*)(void* user, const char* label, int64_t done, int64_t total);
+void set_progress_observer(ProgressObserver observer, void* user);
+
 class Progress {
   public:
     // Default size above which work is worth reporting: 16 Mi voxels (a 256^3 volume).

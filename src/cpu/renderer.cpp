@@ -87,8 +87,13 @@ Scene prepare_scene(const Volume& volume, TransferFunction tf, const SceneOption
     scene.box_max[2] = double(d.z - 1) * s.z;
     const int bits = volume.type() == VoxelType::UInt8 ? 8 : 16;
     auto classification = std::make_shared<Classification>(std::move(tf), s.x, bits);
-    if (options.need_gradients || classification->needs_gradients())
-        scene.gradients = std::make_shared<GradientField>(compute_gradients(volume));
+    if (options.need_gradients || classification->needs_gradients()) {
+        const GradientField* given = options.gradients.get();
+        if (given && given->dims.x == d.x && given->dims.y == d.y && given->dims.z == d.z)
+            scene.gradients = options.gradients;  // a new TF never recomputes gradients
+        else
+            scene.gradients = std::make_shared<GradientField>(compute_gradients(volume));
+    }
     scene.bricks = std::make_shared<BrickGrid>(
         build_bricks(volume, scene.gradients.get(), options.brick_size));
     const Visibility& vis = classification->visibility();

@@ -107,6 +107,9 @@ struct Scene {
 struct SceneOptions {
     bool need_gradients = false;  // force gradients (iso shading, first-hit normals)
     int brick_size = 8;
+    // The volume's gradients from an earlier scene, reused when gradients are needed (the
+    // viewer changes the TF without recomputing them). Must belong to the same volume.
+    std::shared_ptr<const GradientField> gradients;
 };
 
 // Builds the scene's derived fields for a transfer function: gradients only when the TF

@@ -60,8 +60,10 @@ Image Framebuffer::read() const {
     return image;
 }
 
-Texture::Texture() {
-    glGenTextures(1, &name_);
+Texture Texture::create() {
+    Texture t;
+    glGenTextures(1, &t.name_);
+    return t;
 }
 
 Texture::~Texture() {
@@ -140,7 +142,7 @@ Texture upload_image(const Image& image, bool exact) {
             for (size_t i = 0; i < row; ++i) dst[i] = uint8_t(quantize(src[i], 255));
         }
     }
-    Texture t;
+    Texture t = Texture::create();
     glBindTexture(GL_TEXTURE_2D, t.name());
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);

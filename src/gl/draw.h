@@ -32,10 +32,12 @@ class Framebuffer {
     GLuint fbo_ = 0, texture_ = 0;
 };
 
-// A GL texture name owned by the object.
+// A GL texture name owned by the object; default-constructed empty (name 0, no GL call),
+// create() makes one in the current context.
 class Texture {
   public:
-    Texture();
+    Texture() = default;
+    static Texture create();
     ~Texture();
     Texture(Texture&& o) noexcept : name_(o.name_) { o.name_ = 0; }
     Texture& operator=(Texture&& o) noexcept;

@@ -66,7 +66,7 @@ class TextureRenderer : public StackRenderer {
             } else {
                 classify_slice(scene, g, m, shading, texels.data());
             }
-            st->textures.emplace_back();
+            st->textures.push_back(Texture::create());
             upload_slice(st->textures.back().name(), g, internal, GL_RGBA, texels.data());
         }
         check_gl("texture upload");

@@ -24,7 +24,8 @@ struct DensityStack {
 struct TableTextures {
     double delta = 0;
     int bins = 0;
-    Texture emission, diffuse, specular, glossiness;
+    Texture emission = Texture::create(), diffuse = Texture::create(), specular = Texture::create(),
+            glossiness = Texture::create();
 };
 
 class PreintRenderer : public StackRenderer {
@@ -66,7 +67,7 @@ class PreintRenderer : public StackRenderer {
             std::vector<float> texels(size_t(channels) * g.texels());
             for (int m = 0; m < g.slices; ++m) {
                 sample_slice(scene, g, m, light, lit, texels.data());
-                st->textures.emplace_back();
+                st->textures.push_back(Texture::create());
                 upload_slice(st->textures.back().name(), g, lit ? GL_RGB16 : GL_LUMINANCE16,
                              lit ? GL_RGB : GL_LUMINANCE, texels.data());
             }

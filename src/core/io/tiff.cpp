@@ -21,6 +21,7 @@
 #include "core/error.h"
 #include "core/io/formats.h"
 #include "core/io/io_util.h"
+#include "core/progress.h"
 
 namespace vvis::io {
 
@@ -322,7 +323,8 @@ Volume read_tiff_series(const std::vector<std::string>& paths, const Spacing& sp
     // Pass 2: the samples, in native byte order (libtiff swaps 16-bit samples itself).
     TiffPtr tif;
     size_t open_file = SIZE_MAX;
-    for (size_t k = 0; k < pages.size(); ++k) {
+    Progress progress("TIFF slices", int64_t(pages.size()));
+    for (size_t k = 0; k < pages.size(); ++k, progress.advance()) {
         const Page& p = pages[k];
         if (p.file != open_file) {
             tif = open_tiff(files[p.file]);

@@ -1,0 +1,127 @@
+#include "app/preferences.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "core/io/io_util.h"
+
+namespace vvis::app {
+
+namespace {
+
+std::string trim(const std::string& s) {
+    const size_t a = s.find_first_not_of(" \t\r");
+    if (a == std::string::npos) return "";
+    const size_t b = s.find_last_not_of(" \t\r");
+    return s.substr(a, b - a + 1);
+}
+
+bool parse_int(const std::string& v, int lo, int hi, int* out) {
+    char* end = nullptr;
+    errno = 0;
+    const long x = std::strtol(v.c_str(), &end, 10);
+    if (errno || end == v.c_str() || *end || x < lo || x > hi) return false;
+    *out = int(x);
+    return true;
+}
+
+bool parse_double(const std::string& v, double lo, double hi, double* out) {
+    char* end = nullptr;
+    const double x = std::strtod(v.c_str(), &end);
+    if (end == v.c_str() || *end || !std::isfinite(x) || x < lo || x > hi) return false;
+    *out = x;
+    return true;
+}
+
+}  // namespace
+
+std::string default_preferences_path() {
+    const char* home = std::getenv("HOME");
+    return home && *home ? std::string(home) + "/.vis.conf" : "";
+}
+
+std::string preferences_to_text(const Preferences& p) {
+    std::ostringstream o;
+    o << "# vvis preferences (vvis manual chapter 5); written by the viewer\n"
+      << "texture_size_exponent = " << p.texture_size_exponent << "\n"
+      << "slices_exponent = " << p.slices_exponent << "\n"
+      << "image_width = " << p.image_width << "\n"
+      << "image_height = " << p.image_height << "\n"
+      << "preview_size = " << p.preview_size << "\n"
+      << "step = " << p.step << "\n"
+      << "brightness = " << p.brightness << "\n"
+      << "renderer = " << p.renderer << "\n";
+    return o.str();
+}
+
+Preferences load_preferences(const std::string& path, std::vector<std::string>* warnings) {
+    Preferences p;
+    if (path.empty()) return p;
+    std::ifstream f(path, std::ios::binary);
+    if (!f) {
+        if (errno != ENOENT && warnings)
+            warnings->push_back(path + ": cannot be read (" + std::strerror(errno) +
+                                "); using the defaults");
+        return p;
+    }
+    const auto warn = [&](int line, const std::string& what) {
+        if (warnings)
+            warnings->push_back(path + ": line " + std::to_string(line) + ": " + what +
+                                "; using the default");
+    };
+    std::string line;
+    int number = 0;
+    size_t total = 0;
+    while (std::getline(f, line)) {
+        ++number;
+        total += line.size();
+        if (total > (1u << 20)) {  // preferences are a few lines; this is not one
+            warn(number, "file larger than 1 MiB, the rest ignored");
+            break;
+        }
+        const std::string t = trim(line);
+        if (t.empty() || t[0] == '#') continue;
+        const size_t eq = t.find('=');
+        if (eq == std::string::npos) {
+            warn(number, "expected 'key = value'");
+            continue;
+        }
+        const std::string key = trim(t.substr(0, eq)), value = trim(t.substr(eq + 1));
+        bool ok = true;
+        if (key == "texture_size_exponent")
+            ok = parse_int(value, 1, 14, &p.texture_size_exponent);
+        else if (key == "slices_exponent")
+            ok = parse_int(value, 1, 14, &p.slices_exponent);
+        else if (key == "image_width")
+            ok = parse_int(value, 0, 16384, &p.image_width);
+        else if (key == "image_height")
+            ok = parse_int(value, 0, 16384, &p.image_height);
+        else if (key == "preview_size")
+            ok = parse_int(value, 16, 4096, &p.preview_size);
+        else if (key == "step")
+            ok = parse_double(value, 1e-3, 100, &p.step);
+        else if (key == "brightness")
+            ok = parse_int(value, 0, 255, &p.brightness);
+        else if (key == "renderer") {
+            ok = !value.empty() && value.size() < 64;
+            if (ok) p.renderer = value;
+        } else {
+            warn(number, "unknown key '" + key + "'");
+            continue;
+        }
+        if (!ok) warn(number, "bad value '" + value + "' for " + key);
+    }
+    return p;
+}
+
+void save_preferences(const Preferences& p, const std::string& path) {
+    const std::string text = preferences_to_text(p);
+    io::write_file_atomic(
+        path, [&](std::FILE* f) { io::write_bytes(f, text.data(), text.size(), path); });
+}
+
+}  // namespace vvis::app

@@ -1,0 +1,40 @@
+// The viewer's preferences (vvis manual chapter 5), kept in ~/.vis.conf as "key = value"
+// lines. Saving writes a temporary file and renames it; a file that cannot be read or
+// parsed gives warnings and the defaults for what it got wrong, never an error.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace vvis::app {
+
+struct Preferences {
+    // Texture method (5.1): texture size and slices as powers of two, 2^exponent.
+    int texture_size_exponent = 8;  // 256
+    int slices_exponent = 8;        // 256
+    // Ray casting (5.2): the image the CPU renderers compute (0 = the window's size), the
+    // longest side of the preview image while dragging, the integration step.
+    int image_width = 0, image_height = 0;
+    int preview_size = 160;
+    double step = 1.0;
+    // Display (5.3): brightness at start, 0..255, 128 neutral.
+    int brightness = 128;
+    std::string renderer = "raycast-1";
+
+    int texture_size() const { return 1 << texture_size_exponent; }
+    int slices() const { return 1 << slices_exponent; }
+    // Bytes of one stack of RGBA8 slices at these settings (the manual's 64 MiB example).
+    long long stack_bytes() const { return 4LL * texture_size() * texture_size() * slices(); }
+};
+
+// ~/.vis.conf ($HOME), or "" when HOME is unset.
+std::string default_preferences_path();
+
+// Reads path; a missing file gives the defaults silently, a bad line a warning (appended
+// to *warnings) and the default for that key.
+Preferences load_preferences(const std::string& path, std::vector<std::string>* warnings);
+// Atomic: temporary file + rename. Throws InputError when the folder is not writable.
+void save_preferences(const Preferences& p, const std::string& path);
+std::string preferences_to_text(const Preferences& p);
+
+}  // namespace vvis::app

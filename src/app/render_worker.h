@@ -1,0 +1,65 @@
+// The viewer's background renderer: CPU renderers run on this thread so the UI never
+// blocks. submit() replaces whatever request is waiting; a frame already rendering is
+// finished and then dropped if a newer request arrived meanwhile (the renderers have no
+// mid-frame cancellation), so the screen only ever shows the newest view.
+#pragma once
+
+#include <condition_variable>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include "cpu/renderer.h"
+
+namespace vvis::app {
+
+struct RenderRequest {
+    std::shared_ptr<const Volume> volume;  // keeps the scene's volume alive
+    std::shared_ptr<const Scene> scene;
+    std::string renderer;
+    View view;
+    RenderSettings settings;
+    bool preview = false;
+    uint64_t generation = 0;
+};
+
+struct RenderResult {
+    Image image;
+    RenderStats stats;
+    bool preview = false;
+    uint64_t generation = 0;
+    std::string error;  // the renderer threw: its message
+};
+
+class RenderWorker {
+  public:
+    RenderWorker();
+    ~RenderWorker();
+    RenderWorker(const RenderWorker&) = delete;
+    RenderWorker& operator=(const RenderWorker&) = delete;
+
+    void submit(RenderRequest request);
+    // The newest finished result not taken yet (stale ones are dropped).
+    std::optional<RenderResult> take();
+    // A request waiting or rendering.
+    bool busy() const;
+    uint64_t dropped() const;  // stale frames finished but never shown
+
+  private:
+    void loop();
+
+    mutable std::mutex mutex_;
+    std::condition_variable wake_;
+    std::optional<RenderRequest> pending_;
+    std::optional<RenderResult> done_;
+    bool rendering_ = false, stop_ = false;
+    uint64_t newest_ = 0, dropped_ = 0;
+    std::map<std::string, std::unique_ptr<Renderer>> renderers_;  // worker thread only
+    std::thread thread_;
+};
+
+}  // namespace vvis::app

@@ -1,0 +1,125 @@
+// The viewer's state and its parts (internal to src/app).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "app/preferences.h"
+#include "app/render_worker.h"
+#include "classify/transfer_function.h"
+#include "core/histogram.h"
+#include "gl/draw.h"
+#include "gl/window.h"
+
+namespace vvis::app {
+
+struct ConvertJob;  // viewer_menus.cpp
+
+struct ViewerOptions {
+    std::string file, tf, script, prefs;
+    int width = 900, height = 700;
+    bool hidden = false;
+};
+
+class Viewer {
+  public:
+    explicit Viewer(const ViewerOptions& options);
+    ~Viewer();
+    int run();
+
+    // --- actions: the menus, keys, mouse and the script all call these ---
+    void open_volume(const std::string& path);
+    void open_tf(const std::string& path);
+    void save_tf(const std::string& path);
+    void set_tf(TransferFunction tf);  // re-classifies (gradients reused), re-renders
+    void set_renderer(const std::string& name);
+    void set_brightness(int b);
+    void mouse_button(int button, bool down, double x, double y);
+    void mouse_move(double x, double y);
+    void scroll(double dy);
+    void key(int key);
+    void resize(int width, int height);
+    void save_screenshot(const std::string& path);         // the rendered image
+    void save_window_screenshot(const std::string& path);  // the whole window, UI included
+    void show_tf_editor(bool show) { show_tf_editor_ = show; }
+    // The editor's rectangle drag on the 2D histogram, in normalised (sqrt gradient,
+    // density) coordinates: creates a box element and opens its material editor.
+    void create_element(double x0, double y0, double x1, double y1);
+    void frame();          // one iteration of the main loop
+    bool settled() const;  // the newest view is shown at full quality
+    void quit() { quit_ = true; }
+    const std::string& error() const { return error_; }
+    const std::vector<std::string>& renderer_list() const { return renderers_; }
+
+  private:
+    friend class ViewerScript;
+    void draw_menus();
+    void draw_windows();
+    void draw_tf_editor();
+    void draw_material_editor();
+    void request_render();
+    void show_error(const std::string& message);
+    RenderSettings settings(bool preview) const;
+    View view_for(bool preview) const;
+    void upload_histograms();
+    void render_material_preview();
+    void start_convert();
+
+    ViewerOptions options_;
+    std::unique_ptr<gl::Window> window_;
+    std::shared_ptr<gl::Context> context_;
+    Preferences prefs_;
+    std::string prefs_path_;
+
+    // The data: volume, its gradients and histograms, the TF and the scene made from them.
+    std::shared_ptr<Volume> volume_;
+    std::shared_ptr<const GradientField> gradients_;
+    Histogram1D histogram_;
+    Histogram2D histogram_2d_;
+    TransferFunction tf_;
+    std::string tf_path_;
+    std::shared_ptr<const Scene> scene_;
+
+    // View and rendering.
+    std::vector<std::string> renderers_;
+    std::string renderer_;
+    double azimuth_ = 30, elevation_ = 20, zoom_ = 1;
+    int brightness_ = 128;
+    double isovalue_ = 0.5;
+    RenderWorker worker_;
+    uint64_t generation_ = 0, shown_generation_ = 0;
+    bool shown_preview_ = false, dirty_ = true;
+    std::unique_ptr<Renderer> gl_renderer_;  // GL renderers draw on the UI thread
+    std::string gl_renderer_name_;
+    Image image_;  // what is shown
+    gl::Texture image_texture_;
+    double frame_ms_ = 0;
+    int fb_width_ = 0, fb_height_ = 0;
+
+    // Input.
+    int button_ = -1;  // held mouse button, -1 none
+    double last_x_ = 0, last_y_ = 0;
+
+    // Windows.
+    bool show_tf_editor_ = false, show_info_ = false, show_prefs_ = false, show_about_ = false;
+    bool show_open_ = false, show_screenshot_ = false, show_convert_ = false;
+    bool show_brightness_ = false, manual_apply_ = false, quit_ = false;
+    std::string error_;
+    TransferFunction edited_tf_;  // the editor's copy (applied at once unless manual)
+    int selected_ = -1, editing_ = -1;
+    bool drag_on_histogram_ = false;
+    double drag_x0_ = 0, drag_y0_ = 0;
+    gl::Texture histogram_texture_, preview_texture_;
+    char path_buffer_[1024] = {0};
+    char tf_path_buffer_[1024] = {0};
+    // Convert wizard.
+    char convert_input_[1024] = {0}, convert_output_[1024] = {0};
+    float convert_spacing_[3] = {1, 1, 1};
+    std::thread convert_thread_;
+    std::shared_ptr<ConvertJob> convert_job_;
+};
+
+}  // namespace vvis::app

@@ -1,0 +1,201 @@
+// The viewer's menus and small windows (vvis manual chapter 3 and 5).
+#include <imgui.h>
+
+#include <algorithm>
+#include <cstring>
+
+#include "app/commands.h"
+#include "app/viewer_app.h"
+#include "core/progress.h"
+#include "core/volume_io.h"
+
+namespace vvis::app {
+
+struct ConvertJob {
+    std::atomic<double> fraction{0};
+    std::atomic<bool> done{false};
+    std::mutex mutex;
+    std::string message;
+};
+
+void convert_progress_observer(void* user, const char* label, int64_t done, int64_t total);
+
+void Viewer::draw_menus() {
+    if (!ImGui::BeginMainMenuBar()) return;
+    if (ImGui::BeginMenu("File")) {
+        if (ImGui::MenuItem("Open...")) show_open_ = true;
+        if (ImGui::MenuItem("Convert TIFF series...")) show_convert_ = true;
+        if (ImGui::MenuItem("Information", nullptr, show_info_, volume_ != nullptr))
+            show_info_ = !show_info_;
+        if (ImGui::MenuItem("Save screenshot...", nullptr, false, !image_.empty()))
+            show_screenshot_ = true;
+        ImGui::Separator();
+        if (ImGui::MenuItem("Quit")) quit();
+        ImGui::EndMenu();
+    }
+    if (ImGui::BeginMenu("Edit")) {
+        if (ImGui::MenuItem("Transfer function", "T", show_tf_editor_))
+            show_tf_editor_ = !show_tf_editor_;
+        if (ImGui::MenuItem("Preferences", nullptr, show_prefs_)) show_prefs_ = !show_prefs_;
+        ImGui::EndMenu();
+    }
+    if (ImGui::BeginMenu("Renderer")) {
+        for (const std::string& r : renderers_)
+            if (ImGui::MenuItem(r.c_str(), nullptr, r == renderer_)) set_renderer(r);
+        ImGui::EndMenu();
+    }
+    if (ImGui::BeginMenu("Display")) {
+        if (ImGui::MenuItem("Set brightness...")) show_brightness_ = true;
+        if (ImGui::MenuItem("Increment brightness", "+")) set_brightness(brightness_ + 10);
+        if (ImGui::MenuItem("Decrement brightness", "-")) set_brightness(brightness_ - 10);
+        ImGui::EndMenu();
+    }
+    if (ImGui::BeginMenu("Help")) {
+        if (ImGui::MenuItem("About")) show_about_ = true;
+        ImGui::EndMenu();
+    }
+    // Status: renderer, frame time, errors.
+    ImGui::Separator();
+    ImGui::Text("%s  %.1f ms%s  brightness %d", renderer_.c_str(), frame_ms_,
+                shown_preview_ ? " (preview)" : "", brightness_);
+    if (!error_.empty()) {
+        ImGui::Separator();
+        ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "%s", error_.c_str());
+        if (ImGui::SmallButton("dismiss")) error_.clear();
+    }
+    ImGui::EndMainMenuBar();
+}
+
+void Viewer::draw_windows() {
+    if (show_open_) {
+        ImGui::Begin("Open", &show_open_, ImGuiWindowFlags_AlwaysAutoResize);
+        ImGui::InputText("volume file", path_buffer_, sizeof path_buffer_);
+        if (ImGui::Button("Open")) {
+            open_volume(path_buffer_);
+            show_open_ = !error_.empty();
+        }
+        ImGui::End();
+    }
+    if (show_info_ && volume_) {
+        ImGui::Begin("Information", &show_info_, ImGuiWindowFlags_AlwaysAutoResize);
+        const Dims d = volume_->dims();
+        const Spacing s = volume_->spacing();
+        ImGui::Text("file: %s", volume_->source.c_str());
+        ImGui::Text("resolution: %lld x %lld x %lld", (long long)d.x, (long long)d.y,
+                    (long long)d.z);
+        ImGui::Text("slice thickness (spacing): %g %g %g", s.x, s.y, s.z);
+        ImGui::Text("voxel type: %s", voxel_type_name(volume_->type()));
+        ImGui::Text("value range: %g .. %g", volume_->value_min(), volume_->value_max());
+        ImGui::End();
+    }
+    if (show_screenshot_) {
+        ImGui::Begin("Save screenshot", &show_screenshot_, ImGuiWindowFlags_AlwaysAutoResize);
+        ImGui::InputText("file (.png, .tif)", path_buffer_, sizeof path_buffer_);
+        if (ImGui::Button("Save")) {
+            save_screenshot(path_buffer_);
+            show_screenshot_ = !error_.empty();
+        }
+        ImGui::End();
+    }
+    if (show_brightness_) {
+        ImGui::Begin("Brightness", &show_brightness_, ImGuiWindowFlags_AlwaysAutoResize);
+        int b = brightness_;
+        if (ImGui::SliderInt("0..255 (128 neutral)", &b, 0, 255)) set_brightness(b);
+        ImGui::End();
+    }
+    if (show_about_) {
+        ImGui::Begin("About vvis", &show_about_, ImGuiWindowFlags_AlwaysAutoResize);
+        ImGui::Text("vvis 0.1: volume rendering of 3D scalar fields");
+        ImGui::Text("after the 2006 Heidelberg vvis; Dear ImGui %s", ImGui::GetVersion());
+        ImGui::End();
+    }
+    if (show_prefs_) {
+        ImGui::Begin("Preferences", &show_prefs_, ImGuiWindowFlags_AlwaysAutoResize);
+        bool changed = false;
+        ImGui::TextUnformatted("Texture method");
+        changed |= ImGui::SliderInt("texture size 2^k", &prefs_.texture_size_exponent, 4, 11);
+        ImGui::SameLine();
+        ImGui::Text("= %d", prefs_.texture_size());
+        changed |= ImGui::SliderInt("slices 2^k", &prefs_.slices_exponent, 4, 11);
+        ImGui::SameLine();
+        ImGui::Text("= %d", prefs_.slices());
+        ImGui::Text("texture memory: %s per stack (RGBA)",
+                    human_bytes(double(prefs_.stack_bytes())).c_str());
+        ImGui::TextUnformatted("Ray casting");
+        changed |= ImGui::InputInt("image width (0 = window)", &prefs_.image_width);
+        changed |= ImGui::InputInt("image height (0 = window)", &prefs_.image_height);
+        changed |= ImGui::InputInt("preview size", &prefs_.preview_size);
+        float step = float(prefs_.step);
+        if (ImGui::SliderFloat("integration step", &step, 0.0625f, 4.0f, "%.4f",
+                               ImGuiSliderFlags_Logarithmic)) {
+            prefs_.step = step;
+            changed = true;
+        }
+        ImGui::TextUnformatted("Display");
+        changed |= ImGui::SliderInt("default brightness", &prefs_.brightness, 0, 255);
+        prefs_.image_width = std::clamp(prefs_.image_width, 0, 8192);
+        prefs_.image_height = std::clamp(prefs_.image_height, 0, 8192);
+        prefs_.preview_size = std::clamp(prefs_.preview_size, 16, 4096);
+        if (changed) dirty_ = true;
+        if (ImGui::Button("Save") && !prefs_path_.empty()) {
+            try {
+                save_preferences(prefs_, prefs_path_);
+            } catch (const std::exception& e) {
+                show_error(e.what());
+            }
+        }
+        ImGui::SameLine();
+        ImGui::Text("%s", prefs_path_.c_str());
+        ImGui::End();
+    }
+    if (show_convert_) {
+        ImGui::Begin("Convert TIFF series", &show_convert_, ImGuiWindowFlags_AlwaysAutoResize);
+        ImGui::InputText("TIFF files (glob)", convert_input_, sizeof convert_input_);
+        ImGui::InputFloat3("spacing x, y, z", convert_spacing_);
+        ImGui::InputText("output (.dat, .nrrd, .nii.gz ...)", convert_output_,
+                         sizeof convert_output_);
+        const bool running = convert_job_ && !convert_job_->done;
+        if (!running && ImGui::Button("Convert")) start_convert();
+        if (convert_job_) {
+            ImGui::ProgressBar(float(convert_job_->fraction.load()));
+            std::lock_guard<std::mutex> lock(convert_job_->mutex);
+            ImGui::TextUnformatted(convert_job_->message.c_str());
+        }
+        ImGui::End();
+    }
+}
+
+void Viewer::start_convert() {
+    if (convert_thread_.joinable()) convert_thread_.join();
+    auto job = std::make_shared<ConvertJob>();
+    convert_job_ = job;
+    const std::string in = convert_input_, out = convert_output_;
+    ReadOptions ro;
+    ro.spacing = Spacing{std::max(1e-6f, convert_spacing_[0]), std::max(1e-6f, convert_spacing_[1]),
+                         std::max(1e-6f, convert_spacing_[2])};
+    set_progress_observer(convert_progress_observer, job.get());
+    convert_thread_ = std::thread([job, in, out, ro] {
+        std::string message;
+        try {
+            const Volume v = read_volume(in, ro);
+            write_volume(v, out);
+            const Dims d = v.dims();
+            message = "wrote " + out + " (" + std::to_string(d.x) + " x " + std::to_string(d.y) +
+                      " x " + std::to_string(d.z) + ")";
+            job->fraction = 1.0;
+        } catch (const std::exception& e) {
+            message = e.what();
+        }
+        set_progress_observer(nullptr, nullptr);
+        std::lock_guard<std::mutex> lock(job->mutex);
+        job->message = message;
+        job->done = true;
+    });
+}
+
+void convert_progress_observer(void* user, const char*, int64_t done, int64_t total) {
+    auto* job = static_cast<ConvertJob*>(user);
+    if (total > 0) job->fraction.store(double(done) / double(total));
+}
+
+}  // namespace vvis::app

@@ -1,0 +1,193 @@
+// vvis view --script FILE: drives the viewer with the same actions the mouse, keys and
+// menus call, one command per line, for tests and the README's screenshots:
+//   open PATH | tf-open PATH | tf-save PATH | renderer NAME | brightness N|+N|-N
+//   drag left|right X0 Y0 X1 Y1 [STEPS]   (window pixels; preview while held)
+//   wheel DY | key plus|minus|t|r | resize W H | tf-editor show|hide
+//   tf-element X0 Y0 X1 Y1                (sqrt-gradient, density in [0, 1])
+//   wait                                  (until the newest view shows at full quality)
+//   frames N | screenshot PATH | window-screenshot PATH
+//   random N SEED                         (N random events: clicks, drags, keys, menu
+//                                          picks, resizes)
+//   expect-error | quit                   (# starts a comment)
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+
+#include <chrono>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "app/viewer_app.h"
+
+namespace vvis::app {
+
+class ViewerScript {
+  public:
+    explicit ViewerScript(Viewer& v) : v_(v) {}
+
+    void frame() {
+        v_.frame();
+        v_.window_->swap_buffers();
+    }
+
+    bool wait() {
+        const auto t0 = std::chrono::steady_clock::now();
+        while (!v_.settled()) {
+            frame();
+            if (std::chrono::steady_clock::now() - t0 > std::chrono::seconds(120)) return false;
+        }
+        frame();  // draw the settled image once more so window screenshots show it
+        return true;
+    }
+
+    void drag(int button, double x0, double y0, double x1, double y1, int steps) {
+        v_.mouse_button(button, true, x0, y0);
+        for (int i = 1; i <= steps; ++i) {
+            const double t = double(i) / steps;
+            v_.mouse_move(x0 + t * (x1 - x0), y0 + t * (y1 - y0));
+            frame();
+        }
+        v_.mouse_button(button, false, x1, y1);
+    }
+
+    void random_events(int n, unsigned seed) {
+        std::mt19937 rng(seed);
+        const auto uni = [&](double a, double b) {
+            return std::uniform_real_distribution<double>(a, b)(rng);
+        };
+        const int keys[] = {GLFW_KEY_EQUAL, GLFW_KEY_MINUS, GLFW_KEY_T, GLFW_KEY_R, GLFW_KEY_A};
+        for (int i = 0; i < n; ++i) {
+            const double w = v_.fb_width_, h = v_.fb_height_;
+            switch (rng() % 8) {
+                case 0:  // click
+                    v_.mouse_button(int(rng() % 3), true, uni(0, w), uni(0, h));
+                    v_.mouse_button(0, false, uni(0, w), uni(0, h));
+                    v_.mouse_button(1, false, uni(0, w), uni(0, h));
+                    break;
+                case 1:
+                    drag(int(rng() % 2), uni(0, w), uni(0, h), uni(-w, 2 * w), uni(-h, 2 * h),
+                         1 + int(rng() % 4));
+                    break;
+                case 2:
+                    v_.key(keys[rng() % 5]);
+                    break;
+                case 3:
+                    v_.scroll(uni(-5, 5));
+                    break;
+                case 4: {  // menu picks: renderer, brightness, editor, element
+                    const auto& r = v_.renderers_;
+                    if (!r.empty()) v_.set_renderer(r[rng() % r.size()]);
+                    break;
+                }
+                case 5:
+                    v_.set_brightness(int(rng() % 300) - 20);
+                    break;
+                case 6:
+                    v_.show_tf_editor(rng() % 2);
+                    if (rng() % 4 == 0)
+                        v_.create_element(uni(0, 1), uni(0, 1), uni(0, 1), uni(0, 1));
+                    break;
+                case 7: {
+                    const int nw = 64 + int(rng() % 400), nh = 64 + int(rng() % 300);
+                    glfwSetWindowSize(v_.window_->handle(), nw, nh);
+                    v_.resize(nw, nh);
+                    break;
+                }
+            }
+            frame();
+        }
+    }
+
+    int run(const std::string& path) {
+        std::ifstream f(path);
+        if (!f) {
+            v_.error_ = path + ": cannot read the script";
+            return 2;
+        }
+        std::string line;
+        int number = 0;
+        frame();
+        v_.error_.clear();  // start-up warnings (preferences) are on stderr already
+        bool error_pending = false;
+        while (std::getline(f, line) && !v_.quit_) {
+            ++number;
+            std::istringstream in(line);
+            std::string cmd;
+            if (!(in >> cmd) || cmd[0] == '#') continue;
+            const auto fail = [&](const std::string& what) {
+                v_.error_ = path + ": line " + std::to_string(number) + ": " + what;
+                return 2;
+            };
+            // An error fails the script unless the next command expects it.
+            if (error_pending && cmd != "expect-error") return fail(v_.error_);
+            std::string a;
+            double x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+            if (cmd == "open" && in >> a) {
+                v_.open_volume(a);
+            } else if (cmd == "tf-open" && in >> a) {
+                v_.open_tf(a);
+            } else if (cmd == "tf-save" && in >> a) {
+                v_.save_tf(a);
+            } else if (cmd == "renderer" && in >> a) {
+                v_.set_renderer(a);
+            } else if (cmd == "brightness" && in >> a) {
+                const int n = std::stoi(a);
+                v_.set_brightness(a[0] == '+' || a[0] == '-' ? v_.brightness_ + n : n);
+            } else if (cmd == "drag" && in >> a >> x0 >> y0 >> x1 >> y1) {
+                int steps = 8;
+                in >> steps;
+                drag(a == "right" ? 1 : 0, x0, y0, x1, y1, std::max(1, steps));
+            } else if (cmd == "wheel" && in >> x0) {
+                v_.scroll(x0);
+            } else if (cmd == "key" && in >> a) {
+                v_.key(a == "plus"    ? GLFW_KEY_EQUAL
+                       : a == "minus" ? GLFW_KEY_MINUS
+                       : a == "t"     ? GLFW_KEY_T
+                                      : GLFW_KEY_R);
+            } else if (cmd == "resize" && in >> x0 >> y0) {
+                glfwSetWindowSize(v_.window_->handle(), int(x0), int(y0));
+                v_.resize(int(x0), int(y0));
+            } else if (cmd == "tf-editor" && in >> a) {
+                v_.show_tf_editor(a == "show");
+            } else if (cmd == "tf-element" && in >> x0 >> y0 >> x1 >> y1) {
+                v_.create_element(x0, y0, x1, y1);
+            } else if (cmd == "wait") {
+                if (!wait()) return fail("the view did not settle within 120 s");
+            } else if (cmd == "frames" && in >> x0) {
+                for (int i = 0; i < int(x0); ++i) frame();
+            } else if (cmd == "screenshot" && in >> a) {
+                v_.save_screenshot(a);
+            } else if (cmd == "window-screenshot" && in >> a) {
+                v_.frame();  // draw, then read the back buffer before swapping
+                v_.save_window_screenshot(a);
+                v_.window_->swap_buffers();
+            } else if (cmd == "random" && in >> x0 >> x1) {
+                random_events(int(x0), unsigned(x1));
+            } else if (cmd == "expect-error") {
+                if (v_.error_.empty()) return fail("expected an error, there is none");
+                v_.error_.clear();
+                error_pending = false;
+                continue;
+            } else if (cmd == "quit") {
+                break;
+            } else {
+                return fail("cannot parse '" + line + "'");
+            }
+            error_pending = !v_.error_.empty();
+        }
+        if (error_pending) {
+            v_.error_ = path + ": " + v_.error_;
+            return 2;
+        }
+        return 0;
+    }
+
+  private:
+    Viewer& v_;
+};
+
+int run_viewer_script(Viewer& viewer, const std::string& path) {
+    return ViewerScript(viewer).run(path);
+}
+
+}  // namespace vvis::app

@@ -1,0 +1,395 @@
+// The transfer-function editor (vvis manual chapter 4): the 2D histogram (sqrt gradient
+// length on x, density on y, origin lower left, brightness ~ log count) with every box in
+// its emissive colour, rectangles dragged on it become elements; the element list (order
+// = first fit); curve points over the 1D histogram; triangle widgets; the material editor
+// with a preview sphere. It edits a TransferFunction value (edited_tf_) and hands it to
+// set_tf, never GL state.
+#include <imgui.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "app/viewer_app.h"
+#include "classify/tf_xml.h"
+#include "core/generators.h"
+#include "cpu/registry.h"
+
+namespace vvis::app {
+
+namespace {
+
+constexpr float kHistogramSize = 256;
+
+ImU32 colour_of(const TfItem& item) {
+    Rgb c{1, 1, 1};
+    if (const auto* b = std::get_if<BoxItem>(&item.shape)) {
+        const float m = std::max({b->emissive.r, b->emissive.g, b->emissive.b, 1e-6f});
+        c = {b->emissive.r / m, b->emissive.g / m, b->emissive.b / m};
+        if (m <= 1e-6f) c = b->diffuse;
+    } else if (const auto* t = std::get_if<TriangleItem>(&item.shape)) {
+        c = t->color;
+    }
+    return IM_COL32(int(255 * std::clamp(c.r, 0.f, 1.f)), int(255 * std::clamp(c.g, 0.f, 1.f)),
+                    int(255 * std::clamp(c.b, 0.f, 1.f)), 255);
+}
+
+const char* kind_of(const TfItem& item) {
+    if (std::holds_alternative<BoxItem>(item.shape)) return "box";
+    if (std::holds_alternative<CurveItem>(item.shape)) return "curve";
+    return "triangle";
+}
+
+}  // namespace
+
+void Viewer::upload_histograms() {
+    // Brightness ~ log count: the 2D histogram picture inverted (dark = empty).
+    Grey8Image g = render_histogram_2d(histogram_2d_);
+    Image im(g.width, g.height);
+    for (int y = 0; y < g.height; ++y)
+        for (int x = 0; x < g.width; ++x) {
+            const float v = 1.0f - g.at(x, y) / 255.0f;
+            im.set(x, y, v, v, v, 1);
+        }
+    histogram_texture_ = gl::upload_image(im);
+}
+
+void Viewer::create_element(double x0, double y0, double x1, double y1) {
+    const auto c = [](double v) { return std::clamp(v, 0.0, 1.0); };
+    BoxItem b;
+    // x is sqrt(gradient / max) on the picture's axis.
+    b.gradient = {c(std::min(x0, x1)) * c(std::min(x0, x1)),
+                  c(std::max(x0, x1)) * c(std::max(x0, x1))};
+    b.density = {c(std::min(y0, y1)), c(std::max(y0, y1))};
+    b.emissive = {0.05f, 0.04f, 0.02f};
+    b.diffuse = {0.5f, 0.45f, 0.4f};
+    b.specular = {0.2f, 0.2f, 0.2f};
+    b.absorptivity = 0.1;
+    TfItem item;
+    char name[64];
+    std::snprintf(name, sizeof name, "element %zu", edited_tf_.items.size() + 1);
+    item.description = name;
+    item.shape = b;
+    edited_tf_.items.insert(edited_tf_.items.begin(), item);  // on top: first fit
+    selected_ = editing_ = 0;
+    render_material_preview();
+    if (!manual_apply_) set_tf(edited_tf_);
+}
+
+void Viewer::render_material_preview() {
+    if (editing_ < 0 || size_t(editing_) >= edited_tf_.items.size()) return;
+    // A sphere whose densities cover the element's range, shaded by that element alone.
+    static const Volume sphere = make_test_sphere(32);
+    TransferFunction tf;
+    TfItem item = edited_tf_.items[size_t(editing_)];
+    item.enabled = true;
+    if (auto* b = std::get_if<BoxItem>(&item.shape)) {
+        b->density = {0.02, 1.0};
+        b->gradient = {0.0, 1.0};
+    }
+    tf.items.push_back(item);
+    try {
+        const Scene scene = prepare_scene(sphere, tf);
+        View v;
+        v.width = v.height = 96;
+        v.azimuth = 30;
+        v.elevation = 20;
+        RenderSettings s;
+        const Image im = create_renderer("raycast-1")->render(scene, v, s, nullptr);
+        preview_texture_ = gl::upload_image(im);
+    } catch (const std::exception& e) {
+        show_error(e.what());
+    }
+}
+
+void Viewer::draw_tf_editor() {
+    const ImVec2 display = ImGui::GetIO().DisplaySize;
+    ImGui::SetNextWindowPos(ImVec2(std::max(0.0f, display.x - 560), 24), ImGuiCond_FirstUseEver);
+    ImGui::SetNextWindowSize(ImVec2(560, std::min(600.0f, display.y - 30)), ImGuiCond_FirstUseEver);
+    if (!ImGui::Begin("Transfer function", &show_tf_editor_)) {
+        ImGui::End();
+        return;
+    }
+    bool changed = false;
+    // 2D histogram with the boxes.
+    const ImVec2 origin = ImGui::GetCursorScreenPos();
+    const ImVec2 size(kHistogramSize, kHistogramSize);
+    ImGui::Image(reinterpret_cast<ImTextureID>(uintptr_t(histogram_texture_.name())), size,
+                 ImVec2(0, 1), ImVec2(1, 0));  // GL row 0 is the bottom
+    const bool hovered = ImGui::IsItemHovered();
+    ImDrawList* dl = ImGui::GetWindowDrawList();
+    const auto to_screen = [&](double gx, double dy) {
+        return ImVec2(origin.x + float(gx) * size.x, origin.y + float(1 - dy) * size.y);
+    };
+    for (size_t i = edited_tf_.items.size(); i-- > 0;) {
+        const TfItem& it = edited_tf_.items[i];
+        if (const auto* b = std::get_if<BoxItem>(&it.shape)) {
+            const ImVec2 a = to_screen(std::sqrt(b->gradient.min), b->density.max);
+            const ImVec2 c = to_screen(std::sqrt(b->gradient.max), b->density.min);
+            const ImU32 col = colour_of(it);
+            dl->AddRectFilled(a, c, (col & 0x00FFFFFF) | (it.enabled ? 0x60000000 : 0x20000000));
+            dl->AddRect(a, c, int(i) == selected_ ? IM_COL32(0, 0, 0, 255) : col, 0, 0,
+                        int(i) == selected_ ? 3.0f : 1.0f);
+        } else if (const auto* t = std::get_if<TriangleItem>(&it.shape)) {
+            const double g0 = std::sqrt(t->gradient_min), g1 = std::sqrt(t->gradient_max);
+            dl->AddTriangle(to_screen(0, t->density), to_screen(g1, t->density + t->half_width),
+                            to_screen(g1, t->density - t->half_width), colour_of(it),
+                            int(i) == selected_ ? 3.0f : 1.0f);
+            (void)g0;
+        }
+    }
+    const ImVec2 mouse = ImGui::GetMousePos();
+    const double mx = std::clamp((mouse.x - origin.x) / size.x, 0.0f, 1.0f);
+    const double my = std::clamp(1 - (mouse.y - origin.y) / size.y, 0.0f, 1.0f);
+    if (hovered) {
+        const double g = mx * mx * histogram_2d_.gradient_max;
+        ImGui::SetTooltip("density %.3f (%.4g data units), gradient length %.4g", my,
+                          histogram_.to_data_units(my), g);
+        if (ImGui::IsMouseClicked(0)) {
+            drag_on_histogram_ = true;
+            drag_x0_ = mx;
+            drag_y0_ = my;
+        }
+    }
+    if (drag_on_histogram_) {
+        dl->AddRect(to_screen(drag_x0_, drag_y0_), to_screen(mx, my), IM_COL32(255, 255, 0, 255));
+        if (ImGui::IsMouseReleased(0)) {
+            drag_on_histogram_ = false;
+            if (std::fabs(mx - drag_x0_) > 0.01 && std::fabs(my - drag_y0_) > 0.01)
+                create_element(drag_x0_, drag_y0_, mx, my);
+        }
+    }
+    ImGui::SameLine();
+    // 1D histogram with the curve points (log counts), density along x.
+    ImGui::BeginGroup();
+    {
+        const ImVec2 o = ImGui::GetCursorScreenPos();
+        const ImVec2 s(256, 120);
+        ImGui::InvisibleButton("histogram-1d", s);
+        const bool hover_1d = ImGui::IsItemHovered();
+        dl->AddRectFilled(o, ImVec2(o.x + s.x, o.y + s.y), IM_COL32(20, 20, 20, 255));
+        const double top = std::log1p(double(std::max<int64_t>(1, histogram_.max_count())));
+        for (int b = 0; b < histogram_.bins(); ++b) {
+            const float h = float(std::log1p(double(histogram_.counts[size_t(b)])) / top) * s.y;
+            const float x = o.x + s.x * b / histogram_.bins();
+            dl->AddLine(ImVec2(x, o.y + s.y), ImVec2(x, o.y + s.y - h),
+                        IM_COL32(150, 150, 150, 255));
+        }
+        for (size_t i = 0; i < edited_tf_.items.size(); ++i) {
+            auto* curve = std::get_if<CurveItem>(&edited_tf_.items[i].shape);
+            if (!curve) continue;
+            for (size_t k = 0; k < curve->points.size(); ++k) {
+                const CurvePoint& p = curve->points[k];
+                const ImVec2 at(o.x + float(p.density) * s.x, o.y + float(1 - p.opacity) * s.y);
+                if (k > 0) {
+                    const CurvePoint& q = curve->points[k - 1];
+                    dl->AddLine(
+                        ImVec2(o.x + float(q.density) * s.x, o.y + float(1 - q.opacity) * s.y), at,
+                        IM_COL32(255, 200, 0, 255));
+                }
+                dl->AddCircleFilled(at, 4, IM_COL32(255, 200, 0, 255));
+            }
+            // Click adds a point, right-click removes the nearest, drag moves it.
+            if (hover_1d && int(i) == selected_) {
+                const ImVec2 m = ImGui::GetMousePos();
+                const double d = std::clamp((m.x - o.x) / s.x, 0.0f, 1.0f);
+                const double a = std::clamp(1 - (m.y - o.y) / s.y, 0.0f, 1.0f);
+                size_t nearest = 0;
+                for (size_t k = 1; k < curve->points.size(); ++k)
+                    if (std::fabs(curve->points[k].density - d) <
+                        std::fabs(curve->points[nearest].density - d))
+                        nearest = k;
+                if (ImGui::IsMouseDragging(0) && !curve->points.empty()) {
+                    curve->points[nearest].density = d;
+                    curve->points[nearest].opacity = a;
+                    changed = true;
+                } else if (ImGui::IsMouseClicked(0)) {
+                    CurvePoint p;
+                    p.density = d;
+                    p.opacity = a;
+                    p.color = curve->points.empty() ? Rgb{1, 1, 1} : curve->points[nearest].color;
+                    curve->points.push_back(p);
+                    changed = true;
+                } else if (ImGui::IsMouseClicked(1) && curve->points.size() > 1) {
+                    curve->points.erase(curve->points.begin() + long(nearest));
+                    changed = true;
+                }
+                std::sort(
+                    curve->points.begin(), curve->points.end(),
+                    [](const CurvePoint& x, const CurvePoint& y) { return x.density < y.density; });
+            }
+        }
+        if (ImGui::Button("Add curve")) {
+            TfItem it;
+            it.description = "curve";
+            CurveItem cv;
+            cv.points = {CurvePoint{0.3, {1, 1, 1}, 0}, CurvePoint{0.6, {1, 1, 1}, 0.5}};
+            it.shape = cv;
+            edited_tf_.items.push_back(it);
+            selected_ = int(edited_tf_.items.size()) - 1;
+            changed = true;
+        }
+        ImGui::SameLine();
+        if (ImGui::Button("Add triangle")) {
+            TfItem it;
+            it.description = "triangle";
+            it.shape = TriangleItem{};
+            edited_tf_.items.push_back(it);
+            selected_ = int(edited_tf_.items.size()) - 1;
+            changed = true;
+        }
+        ImGui::Checkbox("manual", &manual_apply_);
+        if (manual_apply_) {
+            ImGui::SameLine();
+            if (ImGui::Button("Apply")) set_tf(edited_tf_);
+        }
+        ImGui::InputText("TF file", tf_path_buffer_, sizeof tf_path_buffer_);
+        if (ImGui::Button("Open")) open_tf(tf_path_buffer_);
+        ImGui::SameLine();
+        if (ImGui::Button("Save") && !tf_path_.empty()) save_tf(tf_path_);
+        ImGui::SameLine();
+        if (ImGui::Button("Save As")) save_tf(tf_path_buffer_);
+    }
+    ImGui::EndGroup();
+
+    // The element list: order is first fit.
+    if (ImGui::BeginTable("elements", 6, ImGuiTableFlags_Borders | ImGuiTableFlags_RowBg)) {
+        ImGui::TableSetupColumn("on");
+        ImGui::TableSetupColumn("description");
+        ImGui::TableSetupColumn("kind");
+        ImGui::TableSetupColumn("density");
+        ImGui::TableSetupColumn("gradient");
+        ImGui::TableSetupColumn("");
+        ImGui::TableHeadersRow();
+        int move = 0, remove = -1, which = -1;
+        for (size_t i = 0; i < edited_tf_.items.size(); ++i) {
+            TfItem& it = edited_tf_.items[i];
+            ImGui::PushID(int(i));
+            ImGui::TableNextRow();
+            ImGui::TableNextColumn();
+            changed |= ImGui::Checkbox("##on", &it.enabled);
+            ImGui::TableNextColumn();
+            if (ImGui::Selectable(
+                    it.description.c_str(), selected_ == int(i),
+                    ImGuiSelectableFlags_SpanAllColumns | ImGuiSelectableFlags_AllowItemOverlap))
+                selected_ = int(i);
+            if (ImGui::BeginPopupContextItem("all")) {
+                if (ImGui::MenuItem("Enable all"))
+                    for (TfItem& x : edited_tf_.items) x.enabled = true, changed = true;
+                if (ImGui::MenuItem("Disable all"))
+                    for (TfItem& x : edited_tf_.items) x.enabled = false, changed = true;
+                ImGui::EndPopup();
+            }
+            ImGui::TableNextColumn();
+            ImGui::TextUnformatted(kind_of(it));
+            ImGui::TableNextColumn();
+            if (const auto* b = std::get_if<BoxItem>(&it.shape)) {
+                ImGui::Text("%.3f..%.3f", b->density.min, b->density.max);
+                ImGui::TableNextColumn();
+                ImGui::Text("%.3f..%.3f", b->gradient.min, b->gradient.max);
+            } else {
+                ImGui::TextUnformatted("-");
+                ImGui::TableNextColumn();
+                ImGui::TextUnformatted("-");
+            }
+            ImGui::TableNextColumn();
+            if (ImGui::SmallButton("Up")) move = -1, which = int(i);
+            ImGui::SameLine();
+            if (ImGui::SmallButton("Down")) move = 1, which = int(i);
+            ImGui::SameLine();
+            if (ImGui::SmallButton("Edit")) {
+                editing_ = selected_ = int(i);
+                render_material_preview();
+            }
+            ImGui::SameLine();
+            if (ImGui::SmallButton("Delete")) remove = int(i);
+            ImGui::PopID();
+        }
+        ImGui::EndTable();
+        const int n = int(edited_tf_.items.size());
+        if (which >= 0 && which + move >= 0 && which + move < n) {
+            std::swap(edited_tf_.items[size_t(which)], edited_tf_.items[size_t(which + move)]);
+            selected_ = which + move;
+            changed = true;
+        }
+        if (remove >= 0) {
+            edited_tf_.items.erase(edited_tf_.items.begin() + remove);
+            selected_ = editing_ = -1;
+            changed = true;
+        }
+    }
+    if (ImGui::Button("Clear")) {
+        edited_tf_.items.clear();
+        selected_ = editing_ = -1;
+        changed = true;
+    }
+    if (changed && !manual_apply_) set_tf(edited_tf_);
+    ImGui::End();
+}
+
+void Viewer::draw_material_editor() {
+    if (editing_ < 0 || size_t(editing_) >= edited_tf_.items.size()) {
+        editing_ = -1;
+        return;
+    }
+    bool open = true;
+    const ImVec2 display = ImGui::GetIO().DisplaySize;
+    ImGui::SetNextWindowPos(ImVec2(8, std::max(24.0f, display.y - 430)), ImGuiCond_FirstUseEver);
+    ImGui::SetNextWindowSize(ImVec2(380, 420), ImGuiCond_FirstUseEver);
+    ImGui::Begin("Material", &open);
+    TfItem& it = edited_tf_.items[size_t(editing_)];
+    bool changed = false;
+    char desc[256];
+    std::snprintf(desc, sizeof desc, "%s", it.description.c_str());
+    if (ImGui::InputText("description", desc, sizeof desc)) {
+        it.description = desc;
+        changed = true;
+    }
+    const auto range = [&](const char* label, ValueRange& r) {
+        float lo = float(r.min), hi = float(r.max);
+        if (ImGui::DragFloatRange2(label, &lo, &hi, 0.002f, 0.0f, 1.0f, "%.3f")) {
+            r = {std::min(lo, hi), std::max(lo, hi)};
+            changed = true;
+        }
+    };
+    if (auto* b = std::get_if<BoxItem>(&it.shape)) {
+        range("density", b->density);
+        range("gradient", b->gradient);
+        changed |= ImGui::ColorEdit3("emissive", &b->emissive.r, ImGuiColorEditFlags_Float);
+        changed |= ImGui::ColorEdit3("diffuse", &b->diffuse.r, ImGuiColorEditFlags_Float);
+        changed |= ImGui::ColorEdit3("specular", &b->specular.r, ImGuiColorEditFlags_Float);
+        float gloss = float(b->glossiness), absorb = float(b->absorptivity);
+        if (ImGui::SliderFloat("glossiness", &gloss, 1, 200)) b->glossiness = gloss, changed = true;
+        if (ImGui::SliderFloat("absorptivity", &absorb, 0, 10, "%.4f",
+                               ImGuiSliderFlags_Logarithmic))
+            b->absorptivity = absorb, changed = true;
+    } else if (auto* t = std::get_if<TriangleItem>(&it.shape)) {
+        float d = float(t->density), w = float(t->half_width), o = float(t->opacity);
+        if (ImGui::SliderFloat("apex density", &d, 0, 1)) t->density = d, changed = true;
+        if (ImGui::SliderFloat("half width", &w, 0.001f, 0.5f)) t->half_width = w, changed = true;
+        if (ImGui::SliderFloat("opacity", &o, 0, 1)) t->opacity = o, changed = true;
+        changed |= ImGui::ColorEdit3("colour", &t->color.r, ImGuiColorEditFlags_Float);
+        changed |= ImGui::Checkbox("ramp", &t->ramp);
+    } else if (auto* c = std::get_if<CurveItem>(&it.shape)) {
+        ImGui::Text("%zu points: click on the 1D histogram to add, drag to move,",
+                    c->points.size());
+        ImGui::TextUnformatted("right-click to remove (select the curve first)");
+        for (size_t k = 0; k < c->points.size(); ++k) {
+            ImGui::PushID(int(k));
+            changed |= ImGui::ColorEdit3("colour", &c->points[k].color.r,
+                                         ImGuiColorEditFlags_Float | ImGuiColorEditFlags_NoInputs);
+            ImGui::PopID();
+        }
+    }
+    ImGui::TextUnformatted("preview");
+    ImGui::Image(reinterpret_cast<ImTextureID>(uintptr_t(preview_texture_.name())), ImVec2(96, 96),
+                 ImVec2(0, 1), ImVec2(1, 0));
+    if (changed) {
+        render_material_preview();
+        if (!manual_apply_) set_tf(edited_tf_);
+    }
+    ImGui::End();
+    if (!open) editing_ = -1;
+}
+
+}  // namespace vvis::app

@@ -1,0 +1,162 @@
+// The desktop viewer, driven by `vvis view --script` under a display (scripts/test runs the
+// suite under xvfb-run; without a display these tests skip), and its preferences file.
+#include <cstdlib>
+#include <fstream>
+
+#include "app/preferences.h"
+#include "classify/tf_xml.h"
+#include "gl_test_util.h"
+#include "test_util.h"
+
+namespace vvis::test {
+namespace {
+
+std::string q(const std::string& s) {
+    return "'" + s + "'";
+}
+const std::string kSample = q(std::string(VVIS_SOURCE_DIR) + "/data/brainsmall.dat");
+
+bool have_display() {
+    const char* d = std::getenv("DISPLAY");
+    return d && *d;
+}
+
+// Fast preferences for llvmpipe: small textures and previews.
+std::string fast_prefs(const TempDir& dir) {
+    const std::string path = dir.file("prefs.conf");
+    write_text(path,
+               "texture_size_exponent = 6\nslices_exponent = 6\npreview_size = 64\nstep = 1\n");
+    return path;
+}
+
+RunResult run_script(const TempDir& dir, const std::string& script, int w = 320, int h = 240,
+                     const std::string& prefs = "") {
+    write_text(dir.file("script.txt"), script);
+    return run_vvis("view " + kSample + " --hidden --script " + q(dir.file("script.txt")) +
+                    " --prefs " + q(prefs.empty() ? fast_prefs(dir) : prefs) + " --width " +
+                    std::to_string(w) + " --height " + std::to_string(h));
+}
+
+double alpha_sum(const Image& im) {
+    double a = 0;
+    for (size_t i = 3; i < im.rgba.size(); i += 4) a += im.rgba[i];
+    return a;
+}
+
+TEST(Viewer, ScriptedSessionRotatesZoomsEditsTheTfAndScalesBrightness) {
+    if (!have_display()) GTEST_SKIP() << "no DISPLAY (scripts/test runs this under xvfb-run)";
+    TempDir dir;
+    const auto f = [&](const std::string& n) { return dir.file(n); };
+    const std::string script =
+        "wait\nscreenshot " + f("start.png") + "\ndrag left 100 120 180 120\nwait\nscreenshot " +
+        f("rotated.png") + "\nwheel 1\nwait\nscreenshot " + f("zoomed.png") +
+        "\nbrightness 64\nwait\nscreenshot " + f("dim.png") + "\nbrightness 96\nwait\nscreenshot " +
+        f("brighter.png") + "\ntf-editor show\ntf-element 0.0 0.3 1.0 1.0\nwait\nscreenshot " +
+        f("tf.png") + "\ntf-save " + f("tf.xml") + "\ntf-open " + f("tf.xml") +
+        "\nwait\nscreenshot " + f("reopened.png") + "\nwindow-screenshot " + f("window.png") +
+        "\nquit\n";
+    const RunResult r = run_script(dir, script);
+    ASSERT_EQ(r.status, 0) << r.output;
+    const Image start = read_image(f("start.png")), rotated = read_image(f("rotated.png"));
+    EXPECT_EQ(start.width, 320);
+    EXPECT_EQ(start.height, 240);
+    EXPECT_GT(alpha_sum(start), 500) << "the head must show";
+    EXPECT_LT(psnr(start, rotated), 30) << "rotating changes the image";
+    EXPECT_GT(alpha_sum(read_image(f("zoomed.png"))), 1.1 * alpha_sum(rotated))
+        << "zooming in covers more pixels";
+    // Brightness scales colour by brightness / 128 (no pixel of the dim image saturates).
+    const Image dim = read_image(f("dim.png")), brighter = read_image(f("brighter.png"));
+    double sd = 0, sb = 0;
+    for (size_t i = 0; i < dim.rgba.size(); i += 4)
+        for (int c = 0; c < 3; ++c) sd += dim.rgba[i + c], sb += brighter.rgba[i + c];
+    EXPECT_NEAR(sb / sd, 96.0 / 64.0, 0.02);
+    EXPECT_LT(psnr(brighter, read_image(f("tf.png"))), 30) << "the new element shows";
+    const TransferFunction tf = load_transfer_function(f("tf.xml"));
+    ASSERT_FALSE(tf.items.empty());
+    EXPECT_EQ(tf.items.front().description, "element " + std::to_string(tf.items.size()));
+    EXPECT_GT(psnr(read_image(f("tf.png")), read_image(f("reopened.png"))), 60)
+        << "the reopened TF renders the same";
+    EXPECT_EQ(read_image(f("window.png")).width, 320);
+}
+
+TEST(Viewer, SwitchesThroughEveryRenderer) {
+    if (!have_display()) GTEST_SKIP() << "no DISPLAY";
+    register_cpu_renderers();
+    gl::register_gl_renderers();
+    TempDir dir;
+    std::string script;
+    std::vector<std::string> names;
+    for (const std::string& n : renderer_names()) {
+        if (n == "reference") continue;  // not in the viewer's menu: seconds per frame
+        names.push_back(n);
+        script += "renderer " + n + "\nwait\nscreenshot " + dir.file(n + ".png") + "\n";
+    }
+    const RunResult r = run_script(dir, script + "quit\n", 160, 120);
+    ASSERT_EQ(r.status, 0) << r.output;
+    for (const std::string& n : names)
+        EXPECT_GT(alpha_sum(read_image(dir.file(n + ".png"))), 50) << n;
+}
+
+TEST(Viewer, BadFilesShowAnErrorAndKeepThePreviousVolume) {
+    if (!have_display()) GTEST_SKIP() << "no DISPLAY";
+    TempDir dir;
+    write_text(dir.file("bad.xml"), "<vvis-transfer-function version=\"1\"><box/>");
+    const std::string script = "open " + dir.file("missing.nrrd") + "\nexpect-error\ntf-open " +
+                               dir.file("bad.xml") + "\nexpect-error\nwait\nscreenshot " +
+                               dir.file("still.png") + "\nquit\n";
+    const RunResult r = run_script(dir, script, 160, 120);
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_GT(alpha_sum(read_image(dir.file("still.png"))), 50);
+}
+
+TEST(Viewer, ThousandRandomEventsDoNotCrashIt) {
+    if (!have_display()) GTEST_SKIP() << "no DISPLAY";
+    TempDir dir;
+    const RunResult r = run_script(dir, "random 1000 12345\nwait\nquit\n", 200, 150);
+    EXPECT_EQ(r.status, 0) << r.output;
+}
+
+TEST(Viewer, ACorruptPreferencesFileGivesAWarningNotAFailure) {
+    if (!have_display()) GTEST_SKIP() << "no DISPLAY";
+    TempDir dir;
+    write_text(dir.file("corrupt.conf"),
+               std::string("brightness = lots\n\xff\xfe\x00garbage\n", 30));
+    const RunResult r = run_script(dir, "wait\nscreenshot " + dir.file("ok.png") + "\nquit\n", 160,
+                                   120, dir.file("corrupt.conf"));
+    EXPECT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("corrupt.conf"), std::string::npos) << r.output;
+}
+
+TEST(Preferences, RoundTripAndDefaultsForBadLines) {
+    TempDir dir;
+    app::Preferences p;
+    p.texture_size_exponent = 7;
+    p.slices_exponent = 9;
+    p.image_width = 640;
+    p.image_height = 480;
+    p.preview_size = 100;
+    p.step = 0.5;
+    p.brightness = 77;
+    p.renderer = "shearwarp";
+    app::save_preferences(p, dir.file("p.conf"));
+    std::vector<std::string> warnings;
+    const app::Preferences back = app::load_preferences(dir.file("p.conf"), &warnings);
+    EXPECT_TRUE(warnings.empty());
+    EXPECT_EQ(app::preferences_to_text(back), app::preferences_to_text(p));
+    EXPECT_EQ(back.stack_bytes(), 4LL * 128 * 128 * 512);
+
+    write_text(dir.file("bad.conf"),
+               "brightness = 999\nstep = nan\nnonsense\nfoo = 1\nslices_exponent = 5\n");
+    warnings.clear();
+    const app::Preferences bad = app::load_preferences(dir.file("bad.conf"), &warnings);
+    EXPECT_EQ(warnings.size(), 4u);
+    EXPECT_EQ(bad.brightness, 128);
+    EXPECT_EQ(bad.step, 1.0);
+    EXPECT_EQ(bad.slices_exponent, 5);
+    warnings.clear();
+    app::load_preferences(dir.file("none.conf"), &warnings);
+    EXPECT_TRUE(warnings.empty()) << "a missing file is the defaults, silently";
+}
+
+}  // namespace
+}  // namespace vvis::test
