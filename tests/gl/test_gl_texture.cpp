@@ -1,6 +1,7 @@
 // The GL texture renderers against the analytic slab, the CPU reference, each other and
 // across back ends.
 #include <cmath>
+#include <cstdio>
 
 #include "cpu/camera.h"
 #include "gl/budget.h"
@@ -60,6 +61,8 @@ TEST(GlTexture, MatchesTheReferenceAtAxisAlignedAndObliqueViews) {
                 const Image im =
                     gl_renderer(name, "egl-surfaceless")->render(scene, view, s, nullptr);
                 const double p = psnr(im, ref);
+                std::printf("%s, %d stack(s), azimuth %g, elevation %g: %.2f dB\n", name.c_str(),
+                            stacks, c.azimuth, c.elevation, p);
                 SCOPED_TRACE(name + " stacks " + std::to_string(stacks) + " azimuth " +
                              std::to_string(c.azimuth) + " elevation " +
                              std::to_string(c.elevation) + ": " + std::to_string(p) + " dB");
@@ -125,6 +128,7 @@ TEST(GlTexture, PreintegrationBeatsSlicesOnANarrowBandAtEqualSlices) {
         psnr(gl_renderer("texture", "egl-surfaceless")->render(scene, view, s, nullptr), ref);
     const double p_pre = psnr(
         gl_renderer("texture-preint", "egl-surfaceless")->render(scene, view, s, nullptr), ref);
+    std::printf("narrow band, 32 slices: texture %.2f dB, texture-preint %.2f dB\n", p_tex, p_pre);
     EXPECT_GT(p_pre, p_tex + 3) << "texture " << p_tex << " dB, texture-preint " << p_pre << " dB";
 }
 
