@@ -28,6 +28,10 @@ add_library(vvis_core STATIC ${VVIS_CORE_SOURCES})
 target_include_directories(vvis_core PUBLIC src)
 target_link_libraries(vvis_core PUBLIC TBB::tbb Threads::Threads
                       PRIVATE ZLIB::ZLIB TIFF::TIFF PkgConfig::STB)
+# DICOM import (src/core/io/dicom.cpp): GDCM from Debian's libgdcm-dev (GDCMConfig.cmake;
+# without libgdcm-tools it notes, harmlessly, that the gdcm* programs are missing).
+find_package(GDCM REQUIRED)
+target_link_libraries(vvis_core PRIVATE gdcmMSFF gdcmDSED gdcmDICT gdcmCommon)
 
 # The classification (src/classify), CPU renderers (src/cpu) and GL (src/gl) libraries
 # join here as their sources arrive; see the README in each folder.

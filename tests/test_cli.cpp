@@ -96,7 +96,7 @@ TEST(Cli, TiffSeriesConvertsToDatNrrdNiftiWithIdenticalVoxels) {
             inputs += " " + quoted(name);
         }
         const Volume series =
-            read_volume(dir.file("slice*.tif"), ReadOptions{Spacing{0.5, 0.5, 2}, ""});
+            read_volume(dir.file("slice*.tif"), ReadOptions{Spacing{0.5, 0.5, 2}, "", ""});
         ASSERT_EQ(series.dims(), (Dims{20, 9, 11}));
         // Natural order: voxel (0,0,z) holds slice z+1's value.
         EXPECT_EQ(series.stored_value(series.index(0, 0, 1)),

@@ -21,7 +21,7 @@ void add_convert_command(CLI::App& app) {
     auto bits = std::make_shared<int>(0);
     cmd->add_option("IN", *files, "input volume file(s)")->required();
     cmd->add_option("-o,--output", *out,
-                    "output file: .dat .fld .nrrd .nhdr .nii .nii.gz .mhd .mha .den .raw")
+                    "output file: .dat .fld .nrrd .nhdr .nii .nii.gz .mhd .mha .den .raw .pvm")
         ->required();
     cmd->add_flag("--gzip", *gzip, "NRRD: gzip-compress the data");
     cmd->add_option("--bits", *bits, "uint16 only: bits stored (e.g. 12 for CT)")
@@ -34,6 +34,10 @@ void add_convert_command(CLI::App& app) {
                                  "is also an input; choose another name so the input stays");
         const auto t0 = std::chrono::steady_clock::now();
         Volume v = read_volume(*files, to_read_options(*input));
+        for (const VolumeNote& n : v.notes)
+            if (n.warning)
+                std::fprintf(stderr, "vvis: warning: %s: %s: %s\n", v.source.c_str(), n.key.c_str(),
+                             n.text.c_str());
         if (*bits) {
             if (v.type() != VoxelType::UInt16)
                 throw InputError(*out, "--bits", "applies to uint16 volumes only");

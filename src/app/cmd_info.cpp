@@ -3,6 +3,8 @@
 #include <string>
 
 #include "app/commands.h"
+#include "core/io/dicom.h"
+#include "core/io/io_util.h"
 
 namespace vvis::app {
 
@@ -15,7 +17,9 @@ static std::string fmt_num(double v) {
 static void print_info(const Volume& v) {
     const Dims& d = v.dims();
     const Spacing& s = v.spacing();
-    const FormatInfo* f = format_for_path(v.source);
+    const FormatInfo* f = nullptr;  // by the reader's name: a DICOM folder has no extension
+    for (const FormatInfo& info : volume_formats())
+        if (info.name == v.format) f = &info;
     std::printf("file:          %s\n", v.source.c_str());
     std::printf("format:        %s%s%s\n", v.format.c_str(), f ? " - " : "",
                 f ? f->description.c_str() : "");
@@ -44,6 +48,9 @@ static void print_info(const Volume& v) {
     std::printf("voxels:        %lld\n", (long long)v.voxel_count());
     std::printf("bytes:         %zu (%s)\n", v.byte_count(),
                 human_bytes(double(v.byte_count())).c_str());
+    for (const VolumeNote& n : v.notes)
+        std::printf("%-14s %s%s\n", (n.key + ":").c_str(), n.warning ? "warning: " : "",
+                    n.text.c_str());
 }
 
 void add_info_command(CLI::App& app) {
@@ -54,6 +61,23 @@ void add_info_command(CLI::App& app) {
         ->required();
     add_input_options(*cmd, *input);
     cmd->callback([files, input]() {
+        // A DICOM folder holding several series: list them, then describe each.
+        if (input->series.empty() && files->size() == 1 && io::is_dicom_path(files->front()) &&
+            !io::iends_with(files->front(), ".dcm")) {
+            const std::vector<io::DicomSeries> series = io::scan_dicom_series(*files);
+            if (series.size() > 1) {
+                std::printf("%s: %zu DICOM series (pick one with --series NUMBER or UID)\n%s",
+                            files->front().c_str(), series.size(),
+                            io::dicom_series_list(series).c_str());
+                ReadOptions options = to_read_options(*input);
+                for (size_t i = 0; i < series.size(); ++i) {
+                    options.series = std::to_string(i + 1);
+                    std::printf("\nseries %zu:\n", i + 1);
+                    print_info(read_volume(*files, options));
+                }
+                return;
+            }
+        }
         const Volume v = read_volume(*files, to_read_options(*input));
         print_info(v);
     });

@@ -21,10 +21,11 @@ void add_compare_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
 void add_budget_command(CLI::App& app);  // GL builds only (VVIS_HAVE_GL)
 
-// Options every command that reads a volume shares: --raw and --spacing.
+// Options every command that reads a volume shares: --raw, --spacing and --series.
 struct InputOptions {
     std::string raw;
     std::string spacing;  // "X,Y,Z"
+    std::string series;   // DICOM SeriesInstanceUID or list number
 };
 void add_input_options(CLI::App& cmd, InputOptions& options);
 ReadOptions to_read_options(const InputOptions& options);

@@ -13,11 +13,15 @@ void add_input_options(CLI::App& cmd, InputOptions& options) {
     cmd.add_option("--spacing", options.spacing,
                    "voxel spacing X,Y,Z in world units (overrides the file; TIFF series and "
                    ".fld files without extents default to 1,1,1)");
+    cmd.add_option("--series", options.series,
+                   "DICOM: the series to read from a folder holding several, by "
+                   "SeriesInstanceUID or by its number in the list `vvis info` prints");
 }
 
 ReadOptions to_read_options(const InputOptions& options) {
     ReadOptions r;
     r.raw_description = options.raw;
+    r.series = options.series;
     if (!options.spacing.empty()) r.spacing = parse_spacing(options.spacing, "--spacing");
     return r;
 }

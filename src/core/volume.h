@@ -29,6 +29,13 @@ struct Dims {
     bool operator!=(const Dims& o) const { return !(*this == o); }
 };
 
+// One fact a reader reports about a volume: "orientation" -> "oblique, ...".
+struct VolumeNote {
+    std::string key;
+    std::string text;
+    bool warning = false;
+};
+
 struct Spacing {
     double x = 1, y = 1, z = 1;
     bool operator==(const Spacing& o) const { return x == o.x && y == o.y && z == o.z; }
@@ -106,6 +113,10 @@ class Volume {
     // Where the volume came from: the format name ("dat", "nrrd", ...) and the path.
     std::string format;
     std::string source;
+    // What a reader found worth telling (`vvis info` prints it), in order: DICOM series,
+    // orientation and slice spacing, PVM3 description strings. Warnings (uneven DICOM slice
+    // spacing) are printed by `vvis convert` too.
+    std::vector<VolumeNote> notes;
 
   private:
     void update_density_map();

@@ -6,6 +6,7 @@
 #include <algorithm>
 
 #include "core/error.h"
+#include "core/io/dicom.h"
 #include "core/io/formats.h"
 #include "core/io/io_util.h"
 
@@ -21,6 +22,12 @@ const std::vector<FormatInfo>& volume_formats() {
         {"den", {".den"}, true, true, "VolPack density file (uint8)"},
         {"raw", {".raw"}, true, true, "headerless voxels; reading needs --raw WxHxD:type:endian"},
         {"tiff", {".tif", ".tiff"}, true, false, "TIFF series or multi-page TIFF (import only)"},
+        {"pvm", {".pvm"}, true, true, "Roettger's PVM/PVM2/PVM3, raw or DDS-compressed"},
+        {"dicom",
+         {".dcm", ".dicom", ".ima"},
+         true,
+         false,
+         "DICOM series: a folder or slice files; --series picks one of several (import only)"},
     };
     return formats;
 }
@@ -87,6 +94,17 @@ Volume read_volume(const std::vector<std::string>& paths_in, const ReadOptions& 
         return v;
     }
     const FormatInfo* format = format_for_path(first);
+    // A folder, .dcm files or files with the DICOM preamble: a DICOM series.
+    if ((format && format->name == "dicom") || (!format && io::is_dicom_path(first))) {
+        Volume v = io::read_dicom(paths, options.series);
+        if (options.spacing) {
+            check_spacing(*options.spacing, first, "--spacing");
+            v.set_spacing(*options.spacing);
+        }
+        return v;
+    }
+    if (!options.series.empty())
+        throw InputError(first, "--series", "applies to DICOM input (a folder or .dcm files) only");
     if (paths.size() > 1 || (format && format->name == "tiff")) {
         for (const std::string& p : paths) {
             const FormatInfo* f = format_for_path(p);
@@ -115,6 +133,8 @@ Volume read_volume(const std::vector<std::string>& paths_in, const ReadOptions& 
         v = io::read_metaimage(first);
     else if (name == "den")
         v = io::read_den(first);
+    else if (name == "pvm")
+        v = io::read_pvm(first);
     else if (name == "raw")
         throw InputError(first, "format",
                          "a headerless raw file needs its layout: --raw WxHxD:type[:endian]");
@@ -147,6 +167,8 @@ void write_volume(const Volume& vol, const std::string& path, const WriteOptions
         io::write_den(vol, path);
     else if (name == "raw")
         io::write_raw(vol, path);
+    else if (name == "pvm")
+        io::write_pvm(vol, path);
     else
         throw InternalError("format without writer: " + name);
 }

@@ -15,6 +15,9 @@ struct ReadOptions {
     std::optional<Spacing> spacing;
     // "WxHxD:type[:endian]" for headerless raw files; when set, the input is read as raw.
     std::string raw_description;
+    // DICOM: the series to read from a folder holding several, by SeriesInstanceUID or by its
+    // number in the list the error (and `vvis info`) shows.
+    std::string series;
 };
 
 struct WriteOptions {

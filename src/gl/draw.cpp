@@ -160,6 +160,19 @@ Texture upload_image(const Image& image, bool exact) {
     return t;
 }
 
+void upload_float_texture(GLuint name, int width, int height, GLenum internal_format, GLenum format,
+                          const float* data) {
+    glBindTexture(GL_TEXTURE_2D, name);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    glTexImage2D(GL_TEXTURE_2D, 0, GLint(internal_format), width, height, 0, format, GL_FLOAT,
+                 data);
+    glBindTexture(GL_TEXTURE_2D, 0);
+}
+
 void draw_fullscreen(GLuint texture, double weight) {
     glMatrixMode(GL_PROJECTION);
     glLoadIdentity();

@@ -58,6 +58,10 @@ Vec3 eye_position(const Camera& camera);
 // to 8 bits per channel, lossless for 8-bit content; what a display shows) or, with
 // exact = true, RGBA32F (bit for bit: what `vvis render --backend` writes).
 Texture upload_image(const Image& image, bool exact = false);
+// Uploads width x height float texels into texture `name` with linear filtering and
+// clamped edges (slices, pre-integration tables).
+void upload_float_texture(GLuint name, int width, int height, GLenum internal_format, GLenum format,
+                          const float* data);
 // Draws a texture over the whole viewport, premultiplied over what is there.
 void draw_fullscreen(GLuint texture, double weight = 1.0);
 

@@ -33,6 +33,20 @@ void texel_voxel(const Scene& scene, const StackGeometry& g, int m, int j, int k
     for (int a = 0; a < 3; ++a) p[a] = w[a] / s[a];
 }
 
+// Calls f(j, k, sample) for every texel of slice m, rows in parallel.
+template <class F>
+void for_each_texel(const Scene& scene, const StackGeometry& g, int m, bool with_gradient, F&& f) {
+    with_sampler(scene, [&](const auto& sampler) {
+        tbb::parallel_for(0, g.size_v, [&](int k) {
+            for (int j = 0; j < g.size_u; ++j) {
+                double p[3];
+                texel_voxel(scene, g, m, j, k, p);
+                f(j, k, sampler.sample(Interpolation::Linear, p[0], p[1], p[2], with_gradient));
+            }
+        });
+    });
+}
+
 double inverse_gradient_max(const Scene& scene) {
     return scene.gradients && scene.gradients->max_length > 0
                ? 1.0 / double(scene.gradients->max_length)
@@ -92,30 +106,22 @@ void classify_slice(const Scene& scene, const StackGeometry& g, int m, const Sli
     // S slices stand for S - 1 slabs: the two end slices, on the box faces, stand for half
     // a slab each (trapezoid rule), so a ray crosses exactly the box's optical depth.
     const double delta = (m == 0 || m == g.slices - 1) ? 0.5 * sh.delta_ray : sh.delta_ray;
-    with_sampler(scene, [&](const auto& sampler) {
-        tbb::parallel_for(0, g.size_v, [&](int k) {
-            for (int j = 0; j < g.size_u; ++j) {
-                double p[3];
-                texel_voxel(scene, g, m, j, k, p);
-                const GridSample s =
-                    sampler.sample(Interpolation::Linear, p[0], p[1], p[2], with_gradient);
-                float* out = rgba + 4 * (size_t(k) * size_t(g.size_u) + size_t(j));
-                const Material& mat = table.lookup(s.density, float(s.gradient_length * inv_g));
-                if (mat.transparent() || !(delta > 0)) {
-                    out[0] = out[1] = out[2] = out[3] = 0;
-                    continue;
-                }
-                const LightTerms lt = mat.needs_lighting() && s.has_gradient
-                                          ? light_terms(s.gradient, s.gradient_length, light, light)
-                                          : LightTerms{};
-                const Rgb q = shade(mat, lt.n_dot_l, lt.n_dot_h);
-                const double w = segment_emission_weight(mat.tau, delta);
-                out[0] = float(q.r * w);
-                out[1] = float(q.g * w);
-                out[2] = float(q.b * w);
-                out[3] = float(segment_alpha(mat.tau, delta));
-            }
-        });
+    for_each_texel(scene, g, m, with_gradient, [&](int j, int k, const GridSample& s) {
+        float* out = rgba + 4 * (size_t(k) * size_t(g.size_u) + size_t(j));
+        const Material& mat = table.lookup(s.density, float(s.gradient_length * inv_g));
+        if (mat.transparent() || !(delta > 0)) {
+            out[0] = out[1] = out[2] = out[3] = 0;
+            return;
+        }
+        const LightTerms lt = mat.needs_lighting() && s.has_gradient
+                                  ? light_terms(s.gradient, s.gradient_length, light, light)
+                                  : LightTerms{};
+        const Rgb q = shade(mat, lt.n_dot_l, lt.n_dot_h);
+        const double w = segment_emission_weight(mat.tau, delta);
+        out[0] = float(q.r * w);
+        out[1] = float(q.g * w);
+        out[2] = float(q.b * w);
+        out[3] = float(segment_alpha(mat.tau, delta));
     });
 }
 
@@ -150,24 +156,15 @@ void sample_slice(const Scene& scene, const StackGeometry& g, int m, const Vec3&
     const bool with_gradient = lit && scene.gradients != nullptr;
     const Vec3f l = to_vec3f(light);
     const int channels = lit ? 3 : 1;
-    with_sampler(scene, [&](const auto& sampler) {
-        tbb::parallel_for(0, g.size_v, [&](int k) {
-            for (int j = 0; j < g.size_u; ++j) {
-                double p[3];
-                texel_voxel(scene, g, m, j, k, p);
-                const GridSample s =
-                    sampler.sample(Interpolation::Linear, p[0], p[1], p[2], with_gradient);
-                float* o = out + channels * (size_t(k) * size_t(g.size_u) + size_t(j));
-                o[0] = s.density;
-                if (lit) {
-                    const LightTerms lt = s.has_gradient
-                                              ? light_terms(s.gradient, s.gradient_length, l, l)
-                                              : LightTerms{};
-                    o[1] = lt.n_dot_l;
-                    o[2] = lt.n_dot_h;
-                }
-            }
-        });
+    for_each_texel(scene, g, m, with_gradient, [&](int j, int k, const GridSample& s) {
+        float* o = out + channels * (size_t(k) * size_t(g.size_u) + size_t(j));
+        o[0] = s.density;
+        if (lit) {
+            const LightTerms lt =
+                s.has_gradient ? light_terms(s.gradient, s.gradient_length, l, l) : LightTerms{};
+            o[1] = lt.n_dot_l;
+            o[2] = lt.n_dot_h;
+        }
     });
 }
 

@@ -102,15 +102,7 @@ bool StackRenderer::outside_tolerance(double delta, const Vec3& light, double de
 
 void StackRenderer::upload_slice(GLuint t, const StackGeometry& g, GLenum internal_format,
                                  GLenum format, const float* data) {
-    glBindTexture(GL_TEXTURE_2D, t);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-    glTexImage2D(GL_TEXTURE_2D, 0, GLint(internal_format), g.size_u, g.size_v, 0, format, GL_FLOAT,
-                 data);
-    glBindTexture(GL_TEXTURE_2D, 0);
+    upload_float_texture(t, g.size_u, g.size_v, internal_format, format, data);
 }
 
 Image StackRenderer::render(const Scene& scene, const View& view, const RenderSettings& settings,

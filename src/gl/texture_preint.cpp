@@ -168,18 +168,6 @@ class PreintRenderer : public StackRenderer {
     }
 
   private:
-    static void table_texture(GLuint name, int width, int height, GLenum internal, GLenum format,
-                              const float* data) {
-        glBindTexture(GL_TEXTURE_2D, name);
-        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-        glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-        glTexImage2D(GL_TEXTURE_2D, 0, GLint(internal), width, height, 0, format, GL_FLOAT, data);
-        glBindTexture(GL_TEXTURE_2D, 0);
-    }
-
     static void upload_table(const Classification& c, double delta, TableTextures* t) {
         const PreIntegrationTable& table = c.preintegration(delta);
         const int n = table.bins();
@@ -196,10 +184,10 @@ class PreintRenderer : public StackRenderer {
             }
         std::vector<float> gloss(size_t(4) * n);
         for (int k = 0; k < n; ++k) gloss[size_t(4) * k] = table.profile().glossiness[size_t(k)];
-        table_texture(t->emission.name(), n, n, GL_RGBA32F, GL_RGBA, ea.data());
-        table_texture(t->diffuse.name(), n, n, GL_RGBA32F, GL_RGBA, d.data());
-        table_texture(t->specular.name(), n, n, GL_RGBA32F, GL_RGBA, sp.data());
-        table_texture(t->glossiness.name(), n, 1, GL_RGBA32F, GL_RGBA, gloss.data());
+        upload_float_texture(t->emission.name(), n, n, GL_RGBA32F, GL_RGBA, ea.data());
+        upload_float_texture(t->diffuse.name(), n, n, GL_RGBA32F, GL_RGBA, d.data());
+        upload_float_texture(t->specular.name(), n, n, GL_RGBA32F, GL_RGBA, sp.data());
+        upload_float_texture(t->glossiness.name(), n, 1, GL_RGBA32F, GL_RGBA, gloss.data());
         check_gl("pre-integration table upload");
     }
 

@@ -39,6 +39,15 @@ void write_den(const Volume& vol, const std::string& path);
 Volume read_raw(const std::string& path, const std::string& description);
 void write_raw(const Volume& vol, const std::string& path);
 
+// Roettger's PVM / PVM2 / PVM3, raw or DDS-compressed (pvm.cpp; the codec in pvm.h). 8-bit
+// and 16-bit (most significant byte first) voxels; PVM3's four strings become vol.notes.
+Volume read_pvm(const std::string& path);
+// Writes PVM3 (spacing, and the notes "description", "courtesy", "parameter", "comment"),
+// uncompressed or as a DDS stream; uint8 and uint16 only.
+void write_pvm(const Volume& vol, const std::string& path, bool dds = false);
+
+// DICOM series import (dicom.cpp): see dicom.h.
+
 // TIFF import (tiff.cpp): several single-image files (sorted naturally) or one multi-page
 // file, 8/16-bit greyscale, all slices of one size. progress gets (done, total) slices.
 Volume read_tiff_series(const std::vector<std::string>& paths, const Spacing& spacing);
