@@ -1,6 +1,7 @@
 // Ray casters: run time against error (issue 4's speed and accuracy targets).
 //
 //   build/bench_render [--size N] [--views V] [--runs R] [--out DIR] [--sample FILE]
+//                      [--renderers A,B] [--steps S,T] [--cases ml|sample|ml,sample]
 //
 // Case 1, Marschner-Lobb 128^3 (uint8): ramp opacity 0 below 112/255, 1 above 144/255 per
 // voxel length, white, Phong ka 0.2 kd 0.7 ks 0.3 n 20, headlight, two-sided; N x N
@@ -11,6 +12,7 @@
 // For raycast-1/2/preint x step (1, 0.5, 0.25) x skipping on/off x threads 1/2: the median
 // over R runs (default 3) of the mean frame time over the views, PSNR, and samples per
 // second per core. Writes DIR/render.md and DIR/render.csv (default out/bench-render).
+// --renderers, --steps and --cases restrict the table (for quick measurements).
 #include <tbb/global_control.h>
 
 #include <algorithm>
@@ -36,6 +38,18 @@ namespace {
 
 const char* kRampTf = bench::marschner_lobb_ramp_tf();
 
+// Splits "a,b,c" into its parts.
+std::vector<std::string> split_list(const std::string& s) {
+    std::vector<std::string> parts;
+    size_t begin = 0;
+    while (begin <= s.size()) {
+        const size_t end = std::min(s.find(',', begin), s.size());
+        if (end > begin) parts.push_back(s.substr(begin, end - begin));
+        begin = end + 1;
+    }
+    return parts;
+}
+
 struct Case {
     std::string name;
     const Scene* scene;
@@ -45,9 +59,42 @@ struct Case {
 }  // namespace
 
 int main(int argc, char** argv) {
+    // This bench's own filters; the rest go to the shared option parser.
+    std::vector<std::string> renderers = {"raycast-1", "raycast-2", "raycast-preint"};
+    std::vector<double> steps = {1.0, 0.5, 0.25};
+    bool with_ml = true, with_sample = true;
+    std::vector<char*> rest = {argv[0]};
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        if (i + 1 < argc && a == "--renderers") {
+            renderers = split_list(argv[++i]);
+        } else if (i + 1 < argc && a == "--steps") {
+            steps.clear();
+            for (const std::string& t : split_list(argv[++i]))
+                steps.push_back(std::atof(t.c_str()));
+        } else if (i + 1 < argc && a == "--cases") {
+            const std::vector<std::string> names = split_list(argv[++i]);
+            with_ml = std::find(names.begin(), names.end(), "ml") != names.end();
+            with_sample = std::find(names.begin(), names.end(), "sample") != names.end();
+        } else {
+            rest.push_back(argv[i]);
+        }
+    }
+    for (double st : steps)
+        if (!(st > 0)) {
+            std::fprintf(stderr, "bench_render: --steps needs positive numbers\n");
+            return 2;
+        }
+    if (renderers.empty() || steps.empty() || !(with_ml || with_sample)) {
+        std::fprintf(stderr, "bench_render: empty --renderers, --steps or --cases\n");
+        return 2;
+    }
     bench::RenderBenchOptions opts;
     opts.out = "out/bench-render";
-    if (!bench::parse_render_bench_options(argc, argv, true, &opts)) return 2;
+    if (!bench::parse_render_bench_options(int(rest.size()), rest.data(), true, &opts)) {
+        std::fprintf(stderr, "  [--renderers A,B] [--steps S,T] [--cases ml,sample]\n");
+        return 2;
+    }
     const int size = opts.size, views = opts.views, runs = opts.runs;
     const std::string& out = opts.out;
     const std::string& sample = opts.sample;
@@ -67,18 +114,20 @@ int main(int argc, char** argv) {
         return v;
     };
     std::vector<Case> cases;
-    {
+    if (with_ml) {
         std::fprintf(stderr, "bench_render: analytic ML reference %dx%d (slow) ...\n", size, size);
         RenderSettings s;
         s.analytic = "ml";
         cases.push_back({"marschner-lobb 128^3", &ml_scene,
                          create_renderer("reference")->render(ml_scene, view_at(0), s, nullptr)});
+        write_image(cases.back().reference, io::join_path(out, "ml-reference.png"));
+    }
+    if (with_sample) {
         std::fprintf(stderr, "bench_render: sample reference ...\n");
         cases.push_back({"bundled sample", &brain_scene,
                          create_renderer("reference")
                              ->render(brain_scene, view_at(0), RenderSettings{}, nullptr)});
-        write_image(cases[0].reference, io::join_path(out, "ml-reference.png"));
-        write_image(cases[1].reference, io::join_path(out, "sample-reference.png"));
+        write_image(cases.back().reference, io::join_path(out, "sample-reference.png"));
     }
     std::string md =
         "| case | renderer | step | skipping | threads | median ms/frame | PSNR dB | "
@@ -86,17 +135,16 @@ int main(int argc, char** argv) {
         "|---|---|---|---|---|---|---|---|\n";
     std::string csv =
         "case,renderer,step,skipping,threads,median_ms_per_frame,psnr_db,samples_per_s_per_core\n";
-    const char* renderers[] = {"raycast-1", "raycast-2", "raycast-preint"};
-    int done = 0, total = int(cases.size()) * 3 * 3 * 2 * 2;
+    int done = 0, total = int(cases.size() * renderers.size() * steps.size()) * 2 * 2;
     for (const Case& c : cases) {
-        for (const char* name : renderers) {
+        for (const std::string& name : renderers) {
             std::unique_ptr<Renderer> r = create_renderer(name);
-            for (double step : {1.0, 0.5, 0.25}) {
+            for (double step : steps) {
                 for (bool skipping : {true, false}) {
                     for (int threads : {1, 2}) {
                         std::fprintf(stderr,
                                      "bench_render: [%d/%d] %s %s step %g %s %d thread(s)\n",
-                                     ++done, total, c.name.c_str(), name, step,
+                                     ++done, total, c.name.c_str(), name.c_str(), step,
                                      skipping ? "skip" : "noskip", threads);
                         tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
                                                   size_t(threads));
@@ -126,14 +174,14 @@ int main(int argc, char** argv) {
                         char line[400];
                         std::snprintf(line, sizeof line,
                                       "| %s | %s | %g | %s | %d | %.1f | %.2f | %.3g |\n",
-                                      c.name.c_str(), name, step, skipping ? "on" : "off", threads,
-                                      med, error, rate);
+                                      c.name.c_str(), name.c_str(), step, skipping ? "on" : "off",
+                                      threads, med, error, rate);
                         md += line;
                         std::printf("%s", line);
                         std::fflush(stdout);
                         std::snprintf(line, sizeof line, "%s,%s,%g,%d,%d,%.3f,%.3f,%.4g\n",
-                                      c.name.c_str(), name, step, skipping, threads, med, error,
-                                      rate);
+                                      c.name.c_str(), name.c_str(), step, skipping, threads, med,
+                                      error, rate);
                         csv += line;
                     }
                 }

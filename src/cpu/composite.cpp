@@ -4,9 +4,24 @@
 // premultiplied colour; early termination at the settings' threshold.
 #include "cpu/composite.h"
 
+#include <mutex>
+
 #include "cpu/composite_fn.h"
+#include "cpu/point_caster.h"
 
 namespace vvis {
+
+struct CompositeRenderer::MaskCache {
+    std::mutex mutex;
+    const Volume* volume = nullptr;
+    std::weak_ptr<const Classification> classification;
+    std::weak_ptr<const BrickGrid> bricks;
+    float threshold = 0;
+    std::shared_ptr<const CellMask> mask;
+};
+
+CompositeRenderer::CompositeRenderer(Mode mode)
+    : mode_(mode), mask_cache_(std::make_shared<MaskCache>()) {}
 
 namespace {
 
@@ -17,6 +32,41 @@ Image cast(const RayFrame& frame, const View& view, const RenderSettings& settin
         using T = std::remove_cv_t<std::remove_pointer_t<decltype(voxels)>>;
         const GridSampler<T> sampler(*frame.scene->volume, frame.scene->gradients.get());
         return cast_rays<Fn>(frame, view, settings.empty_space_skipping, sampler, make, stats);
+    });
+}
+
+// raycast-1 with trilinear reconstruction: the point-sampling fast path (point_caster.h).
+// The cell mask is built on the first frame of a scene and kept; its time (mask_ms) is
+// setup.
+Image cast_raycast1_linear(const RayFrame& frame, const View& view, const Common& c,
+                           CompositeRenderer::MaskCache& cache, RenderStats* stats,
+                           double* mask_ms) {
+    const Scene& scene = *frame.scene;
+    const MaterialTable& table = scene.classification->materials();
+    const std::vector<BinOptics> bins = bin_optics(table, frame.step);
+    return visit_voxels(*scene.volume, [&](const auto* voxels) {
+        using T = std::remove_cv_t<std::remove_pointer_t<decltype(voxels)>>;
+        const TrilinearGrid<T> grid(*scene.volume, scene.gradients.get());
+        const float reject = raycast1_reject(table, bins, grid);
+        std::shared_ptr<const CellMask> mask;
+        if (frame.settings->empty_space_skipping && std::isfinite(reject)) {
+            const StatsTimer timer;
+            std::lock_guard<std::mutex> lock(cache.mutex);
+            if (cache.volume != scene.volume ||
+                cache.classification.lock() != scene.classification ||
+                cache.bricks.lock() != scene.bricks || cache.threshold != reject || !cache.mask) {
+                cache.mask = std::make_shared<const CellMask>(grid.cell_mask(reject));
+                cache.volume = scene.volume;
+                cache.classification = scene.classification;
+                cache.bricks = scene.bricks;
+                cache.threshold = reject;
+            }
+            mask = cache.mask;
+            *mask_ms = timer.ms();
+        }
+        return cast_point_rays<T, Raycast1Point<T>>(
+            frame, view, frame.settings->empty_space_skipping, grid, mask.get(),
+            [&] { return Raycast1Point<T>(c, grid, bins.data(), reject); }, stats);
     });
 }
 
@@ -31,10 +81,14 @@ Image CompositeRenderer::render(const Scene& scene, const View& view,
     st.setup_ms = frame_scope.elapsed_ms();
     Image image;
     const StatsTimer rays;
+    double mask_ms = 0;
     if (mode_ == Mode::Sample) {
         const Common c = common(frame, scene.brick_visible.data());
-        image = cast<Raycast1>(
-            frame, view, settings, [&] { return Raycast1(c); }, &st);
+        if (settings.interpolation == Interpolation::Linear)
+            image = cast_raycast1_linear(frame, view, c, *mask_cache_, &st, &mask_ms);
+        else
+            image = cast<Raycast1>(
+                frame, view, settings, [&] { return Raycast1(c); }, &st);
     } else if (mode_ == Mode::Segment) {
         const Common c = common(frame, scene.brick_visible.data());
         image = cast<Raycast2>(
@@ -56,7 +110,8 @@ Image CompositeRenderer::render(const Scene& scene, const View& view,
         image = cast<RaycastPreint>(
             frame, view, settings, [&] { return RaycastPreint(c, &table, lit); }, &st);
     }
-    st.render_ms = rays.ms() - st.classify_ms;
+    st.setup_ms += mask_ms;
+    st.render_ms = rays.ms() - st.classify_ms - mask_ms;
     return frame_scope.finish(std::move(image));
 }
 

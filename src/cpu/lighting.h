@@ -13,8 +13,9 @@ struct LightTerms {
     float n_dot_l = 0, n_dot_h = 0;  // absolute values
 };
 
-inline LightTerms light_terms(const float3& gradient, float length, const Vec3f& light,
-                              const Vec3f& half) {
+inline __attribute__((always_inline)) LightTerms light_terms(const float3& gradient, float length,
+                                                             const Vec3f& light,
+                                                             const Vec3f& half) {
     if (!(length > 1e-12f)) return {};
     const float inv = 1.0f / length;
     const float nx = -gradient.x * inv, ny = -gradient.y * inv, nz = -gradient.z * inv;
