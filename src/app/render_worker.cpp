@@ -1,5 +1,7 @@
 #include "app/render_worker.h"
 
+#include <atomic>
+
 #include "cpu/registry.h"
 
 namespace vvis::app {
@@ -21,6 +23,7 @@ void RenderWorker::submit(RenderRequest request) {
         std::lock_guard<std::mutex> lock(mutex_);
         newest_ = std::max(newest_, request.generation);
         pending_ = std::move(request);
+        if (running_cancel_) running_cancel_->store(true);  // stale now
     }
     wake_.notify_all();
 }
@@ -52,6 +55,8 @@ void RenderWorker::loop() {
             request = std::move(*pending_);
             pending_.reset();
             rendering_ = true;
+            running_cancel_ = std::make_shared<std::atomic<bool>>(false);
+            request.settings.cancel = running_cancel_;
         }
         RenderResult result;
         result.preview = request.preview;
@@ -65,7 +70,8 @@ void RenderWorker::loop() {
         }
         std::lock_guard<std::mutex> lock(mutex_);
         rendering_ = false;
-        if (result.generation < newest_ && result.error.empty()) {
+        running_cancel_.reset();
+        if ((result.generation < newest_ || result.stats.cancelled) && result.error.empty()) {
             ++dropped_;  // a newer view is waiting or done: never show this one
             continue;
         }

@@ -1,7 +1,7 @@
 // The viewer's background renderer: CPU renderers run on this thread so the UI never
-// blocks. submit() replaces whatever request is waiting; a frame already rendering is
-// finished and then dropped if a newer request arrived meanwhile (the renderers have no
-// mid-frame cancellation), so the screen only ever shows the newest view.
+// blocks. submit() replaces whatever request is waiting and cancels the frame being
+// rendered (RenderSettings::cancel: the renderer stops at its next tile or scanline); a
+// cancelled or stale frame is dropped, so the screen only ever shows the newest view.
 #pragma once
 
 #include <condition_variable>
@@ -58,6 +58,7 @@ class RenderWorker {
     std::optional<RenderResult> done_;
     bool rendering_ = false, stop_ = false;
     uint64_t newest_ = 0, dropped_ = 0;
+    std::shared_ptr<std::atomic<bool>> running_cancel_;           // the frame being rendered
     std::map<std::string, std::unique_ptr<Renderer>> renderers_;  // worker thread only
     std::thread thread_;
 };

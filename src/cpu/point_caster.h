@@ -243,6 +243,7 @@ Image cast_point_rays(const RayFrame& frame, const View& view, bool skipping,
             const TrilinearGrid<T> grid = shared_grid;
             typename TrilinearGrid<T>::Cell cell;
             for (int t = r.begin(); t != r.end(); ++t) {
+                if (frame.settings->cancelled()) break;
                 const int x0 = (t % tiles_x) * tile, y0 = (t / tiles_x) * tile;
                 for (int py = y0; py < std::min(y0 + tile, view.height); ++py) {
                     for (int px = x0; px < std::min(x0 + tile, view.width); ++px) {
@@ -357,6 +358,7 @@ Image cast_point_rays(const RayFrame& frame, const View& view, bool skipping,
         stats->bricks_skipped = skipped;
         stats->rays_terminated = terminated;
         stats->rays = rays;
+        stats->cancelled = frame.settings->cancelled();
     }
     return image;
 }

@@ -203,6 +203,7 @@ Image render_iso(const RayFrame& frame, const View& view, RenderStats* stats) {
     std::atomic<int64_t> rays{0}, hits{0};
     tbb::parallel_for(0, view.height, [&](int py) {
         int64_t n_rays = 0, n_hits = 0;
+        if (settings.cancelled()) return;
         for (int px = 0; px < view.width; ++px) {
             Vec3 o, d;
             frame.camera.ray(px, py, &o, &d);
@@ -229,6 +230,7 @@ Image render_iso(const RayFrame& frame, const View& view, RenderStats* stats) {
     });
     stats->rays = rays;
     stats->rays_terminated = hits;  // an iso ray ends at its hit
+    stats->cancelled = settings.cancelled();
     return image;
 }
 

@@ -101,6 +101,7 @@ Image cast_rays(const RayFrame& frame, const View& view, bool skipping, const Sa
             int64_t n_samples = 0, n_skipped = 0, n_terminated = 0, n_rays = 0;
             RayFunction fn = make();
             for (int t = r.begin(); t != r.end(); ++t) {
+                if (frame.settings->cancelled()) break;
                 const int x0 = (t % tiles_x) * tile, y0 = (t / tiles_x) * tile;
                 for (int py = y0; py < std::min(y0 + tile, view.height); ++py) {
                     for (int px = x0; px < std::min(x0 + tile, view.width); ++px) {
@@ -181,6 +182,7 @@ Image cast_rays(const RayFrame& frame, const View& view, bool skipping, const Sa
         stats->bricks_skipped = skipped;
         stats->rays_terminated = terminated;
         stats->rays = rays;
+        stats->cancelled = frame.settings->cancelled();
     }
     return image;
 }

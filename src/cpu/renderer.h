@@ -4,6 +4,7 @@
 // (registry.h); parameters are validated once, in validate().
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -56,6 +57,10 @@ struct RenderSettings {
     // reference: the step is min(step, 1/64); analytic field instead of the grid ("" = grid).
     std::string analytic;
     int tile_size = 16;
+    // Cooperative cancellation (the viewer's stale frames): when set and true, renderers stop
+    // at the next tile or scanline and return a partial image with stats.cancelled set.
+    std::shared_ptr<const std::atomic<bool>> cancel;
+    bool cancelled() const { return cancel && cancel->load(std::memory_order_relaxed); }
     // GL texture renderers (src/gl, vvis preferences 5.1): power-of-two texture size and
     // slices per stack (0 = the next power of two at or above the volume's dimensions),
     // stacks shown (1, or 2 blended by weight), texel format, and the relative change of
@@ -88,6 +93,7 @@ struct RenderStats {
     // how many slices were drawn.
     int64_t texture_bytes = 0, texture_bytes_built = 0;
     int64_t slices_drawn = 0;
+    bool cancelled = false;  // settings.cancel was raised: the image is incomplete
 };
 
 // Everything derived from one volume and one transfer function. The gradients and bricks

@@ -385,7 +385,7 @@ Image ShearWarpRenderer::render(const Scene& scene, const View& view,
             tbb::blocked_range<int>(0, f.height, 2), [&](const tbb::blocked_range<int>& r) {
                 std::vector<int> next(size_t(f.width) + 1);
                 ScanlineCounts counts;
-                for (int y = r.begin(); y != r.end(); ++y)
+                for (int y = r.begin(); y != r.end() && !settings.cancelled(); ++y)
                     composite_scanline(c, y, inter.data() + 4 * size_t(y) * size_t(f.width),
                                        next.data(), cover.data() + 2 * size_t(y), &counts);
                 samples += counts.samples;
@@ -414,6 +414,7 @@ Image ShearWarpRenderer::render(const Scene& scene, const View& view,
     st.rays_terminated = terminated;
     st.bricks_skipped = int64_t(enc->nu) * enc->nv * enc->nw - enc->encoded;
     st.total_ms = ms_since(start);
+    st.cancelled = settings.cancelled();
     return image;
 }
 
