@@ -121,6 +121,9 @@ if(VVIS_BUILD_TESTS)
   include(GoogleTest)
   file(GLOB VVIS_TEST_SOURCES CONFIGURE_DEPENDS tests/*.cpp)
   add_executable(vvis_tests ${VVIS_TEST_SOURCES})
+  # The preferences file (~/.vis.conf) depends on core only; the atomic-save test kills its
+  # saves.
+  target_sources(vvis_tests PRIVATE src/app/preferences.cpp)
   target_link_libraries(vvis_tests PRIVATE vvis_core GTest::gtest GTest::gtest_main
                         ZLIB::ZLIB TIFF::TIFF)
   if(VVIS_HAVE_CLASSIFY)

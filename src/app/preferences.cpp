@@ -1,6 +1,7 @@
 #include "app/preferences.h"
 
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -37,6 +38,14 @@ bool parse_double(const std::string& v, double lo, double hi, double* out) {
     return true;
 }
 
+// The shortest text that reads back as exactly x (an ostream's default 6 digits would
+// round a step of 0.1234567 on every save).
+std::string shortest(double x) {
+    char buf[32];
+    const std::to_chars_result r = std::to_chars(buf, buf + sizeof buf, x);
+    return std::string(buf, r.ptr);
+}
+
 }  // namespace
 
 std::string default_preferences_path() {
@@ -52,7 +61,7 @@ std::string preferences_to_text(const Preferences& p) {
       << "image_width = " << p.image_width << "\n"
       << "image_height = " << p.image_height << "\n"
       << "preview_size = " << p.preview_size << "\n"
-      << "step = " << p.step << "\n"
+      << "step = " << shortest(p.step) << "\n"
       << "brightness = " << p.brightness << "\n"
       << "renderer = " << p.renderer << "\n";
     return o.str();

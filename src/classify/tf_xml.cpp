@@ -203,9 +203,52 @@ TriangleItem parse_triangle(const Context& ctx, const pugi::xml_node& node) {
     return t;
 }
 
+// The offset of the first byte that is not part of well-formed UTF-8 (RFC 3629: no overlong
+// forms, no surrogates, nothing above U+10FFFF), or npos. pugixml takes bytes as they come,
+// so without this check a Latin-1 description would load and be saved back as garbage.
+size_t invalid_utf8_offset(const std::string& s) {
+    const auto* p = reinterpret_cast<const unsigned char*>(s.data());
+    const size_t n = s.size();
+    size_t i = 0;
+    while (i < n) {
+        const unsigned char c = p[i];
+        size_t len;
+        unsigned char lo = 0x80, hi = 0xbf;  // allowed range of the second byte
+        if (c < 0x80) {
+            ++i;
+            continue;
+        } else if (c >= 0xc2 && c <= 0xdf) {
+            len = 2;
+        } else if (c >= 0xe0 && c <= 0xef) {
+            len = 3;
+            if (c == 0xe0) lo = 0xa0;  // overlong
+            if (c == 0xed) hi = 0x9f;  // surrogates
+        } else if (c >= 0xf0 && c <= 0xf4) {
+            len = 4;
+            if (c == 0xf0) lo = 0x90;  // overlong
+            if (c == 0xf4) hi = 0x8f;  // above U+10FFFF
+        } else {
+            return i;
+        }
+        if (i + len > n || p[i + 1] < lo || p[i + 1] > hi) return i;
+        for (size_t k = 2; k < len; ++k)
+            if ((p[i + k] & 0xc0) != 0x80) return i;
+        i += len;
+    }
+    return std::string::npos;
+}
+
 }  // namespace
 
 TransferFunction parse_transfer_function(const std::string& xml, const std::string& file) {
+    if (const size_t bad = invalid_utf8_offset(xml); bad != std::string::npos) {
+        const int line = 1 + int(std::count(xml.begin(), xml.begin() + ptrdiff_t(bad), '\n'));
+        char byte[8];
+        std::snprintf(byte, sizeof byte, "0x%02x", static_cast<unsigned char>(xml[bad]));
+        throw InputError(file, "line " + std::to_string(line),
+                         "not valid UTF-8 (byte " + std::string(byte) + " at offset " +
+                             std::to_string(bad) + "); transfer-function files are UTF-8 text");
+    }
     pugi::xml_document doc;
     const pugi::xml_parse_result r =
         doc.load_buffer(xml.data(), xml.size(), pugi::parse_default, pugi::encoding_utf8);

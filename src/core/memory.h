@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <new>
 #include <utility>
 #include <vector>
@@ -17,6 +18,13 @@ namespace vvis {
 
 void* allocate_large(size_t bytes);
 void free_large(void* p, size_t bytes);
+
+// Bytes a new allocation can still get without swapping the machine to death or being
+// killed: MemAvailable + SwapFree (/proc/meminfo), capped by the cgroup v2 limit
+// (memory.max - memory.current) where one is set; UINT64_MAX where neither is known.
+// Readers compare the bytes a header asks for with it before allocating
+// (io::check_memory), so a lying header is an error message, not the OOM killer.
+uint64_t available_memory_bytes();
 
 template <class T>
 struct LargeAllocator {

@@ -182,6 +182,7 @@ Volume read_dat(const std::string& path) {
                              std::to_string(dims.y) + " " + std::to_string(dims.z) + " of " +
                              voxel_type_name(format.type) + " needs " + std::to_string(need));
 
+    check_memory(need, path, "Resolution");
     Volume vol(dims, format.type, spacing);
     read_voxels(raw, 0, endian, vol, "ObjectFileName");
     if (format.type == VoxelType::UInt16) vol.set_bits_stored(format.bits_stored);
@@ -199,12 +200,6 @@ void write_dat(const Volume& vol, const std::string& path) {
                          "the header would overwrite its own raw file; "
                          "name the header <name>.dat");
 
-    // Data first, then the header that points at it.
-    write_file_atomic(raw, [&](std::FILE* f) {
-        std::vector<uint8_t> scratch;
-        write_bytes(f, little_endian_voxels(vol, scratch), vol.byte_count(), raw);
-    });
-
     const Spacing& s = vol.spacing();
     std::string text;
     text += "ObjectFileName: " + basename(raw) + "\n";
@@ -221,7 +216,15 @@ void write_dat(const Volume& vol, const std::string& path) {
     text += "ObjectType: TEXTURE_VOLUME_OBJECT\n";
     text += "ObjectModel: RGBA\n";
     text += "GridType: EQUIDISTANT\n";
-    write_file_atomic(path, [&](std::FILE* f) { write_bytes(f, text.data(), text.size(), path); });
+    // Both files are complete before either is renamed; data first, then the header that
+    // points at it.
+    write_files_atomic(
+        {{raw,
+          [&](std::FILE* f) {
+              std::vector<uint8_t> scratch;
+              write_bytes(f, little_endian_voxels(vol, scratch), vol.byte_count(), raw);
+          }},
+         {path, [&](std::FILE* f) { write_bytes(f, text.data(), text.size(), path); }}});
 }
 
 }  // namespace vvis::io

@@ -87,6 +87,7 @@ Volume read_den(const std::string& path) {
                          "needs " + std::to_string(count) + " bytes of densities after the " +
                              "header, the file has " + std::to_string(size - kHeaderBytes));
 
+    check_memory(uint64_t(count), path, "map_len");
     Volume vol(dims, VoxelType::UInt8);
     read_voxels(path, kHeaderBytes, endian, vol, "map_length");
     vol.update_value_range();

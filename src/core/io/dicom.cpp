@@ -407,6 +407,11 @@ Volume read_dicom(const std::vector<std::string>& paths, const std::string& seri
     check_spacing(spacing, first.path,
                   first.spacing_source.empty() ? "PixelSpacing" : first.spacing_source);
 
+    // The volume plus one frame buffer of raw pixels (decompressed pixel data can be far
+    // larger than the file).
+    check_memory(uint64_t(dims.count()) * voxel_bytes(type) +
+                     uint64_t(first.frame_bytes()) * uint64_t(first.frames),
+                 first.path, tag_name(kRows));
     Volume vol(dims, type, spacing);
     const BitLayout layout{
         first.high_bit + 1 - first.bits_stored,

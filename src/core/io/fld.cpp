@@ -201,6 +201,7 @@ Volume read_fld(const std::string& path) {
                              " voxels after the form feeds, the file has " +
                              std::to_string(size - header.data_offset));
 
+    check_memory(need, path, "dim1 dim2 dim3");
     Volume vol(dims, spec.type, spacing);
     read_voxels(path, header.data_offset, spec.endian, vol, "data");
     vol.update_value_range();

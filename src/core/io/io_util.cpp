@@ -1,5 +1,7 @@
 #include "core/io/io_util.h"
 
+#include <dirent.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 #include <zlib.h>
@@ -33,6 +35,14 @@ bool parse_endian(const std::string& lower, Endian* out) {
         return false;
     }
     return true;
+}
+
+void check_memory(uint64_t bytes, const std::string& file, const std::string& field) {
+    const uint64_t available = available_memory_bytes();
+    if (bytes > available)
+        throw InputError(file, field,
+                         "needs " + std::to_string(bytes >> 20) + " MiB of memory, only " +
+                             std::to_string(available >> 20) + " MiB are available");
 }
 
 uint64_t file_size(const std::string& path) {
@@ -144,8 +154,11 @@ static std::vector<uint8_t> inflate_stream(const uint8_t* data, size_t size, siz
     z_stream zs{};
     // 15 + 32: accept gzip and zlib headers automatically.
     if (inflateInit2(&zs, 15 + 32) != Z_OK) throw InternalError("inflateInit2 failed");
+    // The buffer grows with what the stream actually yields (doubling, up to limit), also
+    // when the header promises an exact size: a small file that lies about its size then
+    // allocates in proportion to its real content, not to the promise.
     std::vector<uint8_t> out;
-    out.resize(exact ? limit : std::min<size_t>(limit, std::max<size_t>(size * 4, 1 << 16)));
+    out.resize(std::min<size_t>(limit, std::max<size_t>(size * 4, 1 << 16)));
     zs.next_in = const_cast<Bytef*>(data);
     size_t consumed_total = 0;
     size_t produced = 0;
@@ -188,7 +201,7 @@ static std::vector<uint8_t> inflate_stream(const uint8_t* data, size_t size, siz
                              "gzip data ends early after " + std::to_string(produced) + " bytes" +
                                  (exact ? " of " + std::to_string(limit) : ""));
         }
-        if (have_room && produced == out.size() && !exact && out.size() < limit)
+        if (have_room && produced == out.size() && out.size() < limit)
             out.resize(std::min<size_t>(limit, out.size() * 2));
     }
     inflateEnd(&zs);
@@ -393,10 +406,37 @@ void write_bytes(std::FILE* f, const void* data, size_t size, const std::string&
         throw InputError(path, "write", std::string("cannot write: ") + std::strerror(errno));
 }
 
-void write_file_atomic(const std::string& path, const std::function<void(std::FILE*)>& write) {
+// Removes the temporaries "NAME.tmp-PID-N" of earlier saves of path whose process no longer
+// exists (killed mid-save: SIGKILL, power loss, OOM killer). A live process's temporary,
+// including another save of the same file running now, is left alone.
+static void remove_stale_temporaries(const std::string& path) {
+    const std::string dir = dirname(path);
+    const std::string prefix = basename(path) + ".tmp-";
+    DIR* d = ::opendir(dir.empty() ? "." : dir.c_str());
+    if (!d) return;
+    while (const dirent* e = ::readdir(d)) {
+        const std::string name = e->d_name;
+        if (name.compare(0, prefix.size(), prefix) != 0) continue;
+        const size_t dash = name.find('-', prefix.size());
+        int64_t pid = 0;
+        if (dash == std::string::npos ||
+            !parse_int64(name.substr(prefix.size(), dash - prefix.size()), &pid) || pid <= 0 ||
+            pid > INT32_MAX)
+            continue;
+        if (::kill(pid_t(pid), 0) != 0 && errno == ESRCH) ::unlink((dir + name).c_str());
+    }
+    ::closedir(d);
+}
+
+namespace {
+std::string temporary_name(const std::string& path) {
     std::random_device rd;
-    const std::string tmp =
-        path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(rd() & 0xffffff);
+    return path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(rd() & 0xffffff);
+}
+
+// Writes tmp through `write`, then flushes and syncs it; on any failure removes it.
+void write_temporary(const std::string& path, const std::string& tmp,
+                     const std::function<void(std::FILE*)>& write) {
     std::FILE* f = std::fopen(tmp.c_str(), "wb");
     if (!f) throw InputError(path, "output", std::string("cannot create: ") + std::strerror(errno));
     try {
@@ -412,12 +452,33 @@ void write_file_atomic(const std::string& path, const std::function<void(std::FI
         std::remove(tmp.c_str());
         throw InputError(path, "output", std::string("cannot write: ") + std::strerror(errno));
     }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-        const int err = errno;
-        std::remove(tmp.c_str());
-        throw InputError(path, "output",
-                         std::string("cannot rename into place: ") + std::strerror(err));
+}
+}  // namespace
+
+void write_files_atomic(const std::vector<AtomicFile>& files) {
+    std::vector<std::string> tmps;
+    try {
+        for (const AtomicFile& file : files) {
+            tmps.push_back(temporary_name(file.path));
+            write_temporary(file.path, tmps.back(), file.write);
+        }
+    } catch (...) {
+        for (const std::string& t : tmps) std::remove(t.c_str());
+        throw;
     }
+    for (size_t i = 0; i < files.size(); ++i) {
+        if (std::rename(tmps[i].c_str(), files[i].path.c_str()) != 0) {
+            const int err = errno;
+            for (size_t k = i; k < tmps.size(); ++k) std::remove(tmps[k].c_str());
+            throw InputError(files[i].path, "output",
+                             std::string("cannot rename into place: ") + std::strerror(err));
+        }
+    }
+    for (const AtomicFile& file : files) remove_stale_temporaries(file.path);
+}
+
+void write_file_atomic(const std::string& path, const std::function<void(std::FILE*)>& write) {
+    write_files_atomic({AtomicFile{path, write}});
 }
 
 }  // namespace vvis::io

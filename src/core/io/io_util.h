@@ -17,6 +17,11 @@ Endian host_endian();
 // Reads "little" or "big" (already lower case); false for anything else.
 bool parse_endian(const std::string& lower, Endian* out);
 
+// Throws InputError(file, field) when `bytes` (what a header makes the reader allocate: the
+// voxels, plus the decompressed stream for compressed data) exceed available_memory_bytes().
+// Readers call it after checking the file holds the data and before allocating.
+void check_memory(uint64_t bytes, const std::string& file, const std::string& field);
+
 // Size of a regular file; throws InputError (field "path") when it does not exist, is a
 // directory or cannot be opened.
 uint64_t file_size(const std::string& path);
@@ -131,8 +136,18 @@ std::string resolve_data_file(const std::string& header_path, const std::string&
 
 // Writes a file atomically: `write` gets a FILE* to a temporary file in the same folder;
 // on success it is flushed, synced and renamed onto path, on any failure removed. A crash
-// never leaves a half-written file under the final name.
+// never leaves a half-written file under the final name. A kill mid-save leaves the
+// temporary (PATH.tmp-PID-N, never the final name); the next successful save of the same
+// path removes those whose process is gone.
 void write_file_atomic(const std::string& path, const std::function<void(std::FILE*)>& write);
+// Files that belong together (a header and its data file): every temporary is written and
+// synced first, then they are renamed in order, so a crash can pair a new file with an old
+// one only between two renames (microseconds), not while a large file is being written.
+struct AtomicFile {
+    std::string path;
+    std::function<void(std::FILE*)> write;
+};
+void write_files_atomic(const std::vector<AtomicFile>& files);
 void write_bytes(std::FILE* f, const void* data, size_t size, const std::string& path);
 
 }  // namespace vvis::io

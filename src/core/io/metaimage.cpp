@@ -176,6 +176,7 @@ Volume read_metaimage(const std::string& path) {
                              dims_text(dims, type) + " needs " + std::to_string(bytes) +
                                  " bytes after offset " + std::to_string(offset) + ", but '" +
                                  data_name + "' has " + std::to_string(data_size) + " bytes");
+        check_memory(bytes, path, dim_size.key);
         vol = Volume(dims, type, spacing);
         read_voxels(data_path, offset, endian, vol, "ElementDataFile");
     } else {
@@ -201,6 +202,7 @@ Volume read_metaimage(const std::string& path) {
                              dims_text(dims, type) + " needs " + std::to_string(bytes) +
                                  " bytes, more than " + std::to_string(compressed_size) +
                                  " bytes of compressed data can hold");
+        check_memory(data_size + 2 * bytes, path, dim_size.key);
         const std::vector<uint8_t> file = read_file(data_path);
         const std::vector<uint8_t> raw = gunzip(file.data() + offset, size_t(compressed_size),
                                                 size_t(bytes), path, "CompressedData");
@@ -250,10 +252,9 @@ void write_metaimage(const Volume& vol, const std::string& path) {
             write_bytes(f, data, vol.byte_count(), path);
         });
     } else {
-        write_file_atomic(data_path,
-                          [&](std::FILE* f) { write_bytes(f, data, vol.byte_count(), data_path); });
-        write_file_atomic(
-            path, [&](std::FILE* f) { write_bytes(f, header.data(), header.size(), path); });
+        write_files_atomic(
+            {{data_path, [&](std::FILE* f) { write_bytes(f, data, vol.byte_count(), data_path); }},
+             {path, [&](std::FILE* f) { write_bytes(f, header.data(), header.size(), path); }}});
     }
 }
 

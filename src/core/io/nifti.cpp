@@ -196,6 +196,7 @@ Volume read_nifti(const std::string& path) {
                              dims_text(dims, type) + " needs " + std::to_string(bytes) +
                                  " bytes after vox_offset " + std::to_string(vox_offset) +
                                  ", but the file has " + std::to_string(size) + " bytes");
+        check_memory(bytes, path, "dim");
         vol = Volume(dims, type, spacing);
         read_voxels(path, vox_offset, endian, vol, "dim");
     } else {
@@ -205,6 +206,7 @@ Volume read_nifti(const std::string& path) {
                              dims_text(dims, type) + " needs " + std::to_string(bytes) +
                                  " bytes, more than " + std::to_string(file.size()) +
                                  " bytes of gzip data can hold");
+        check_memory(file.size() + expected + bytes, path, "dim");
         const std::vector<uint8_t> raw =
             gunzip(file.data(), file.size(), size_t(expected), path, "gzip");
         vol = Volume(dims, type, spacing);

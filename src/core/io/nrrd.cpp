@@ -347,6 +347,7 @@ Volume read_nrrd(const std::string& path) {
                                  " bytes after offset " + std::to_string(offset) + ", but '" +
                                  basename(data_path) + "' has " + std::to_string(data_size) +
                                  " bytes");
+        check_memory(bytes, path, sizes_field.name);
         vol = Volume(dims, type, spacing);
         read_voxels(data_path, offset, endian, vol, data_field);
     } else {
@@ -362,6 +363,7 @@ Volume read_nrrd(const std::string& path) {
                              dims_text(dims, type) + " needs " + std::to_string(bytes) +
                                  " bytes, more than " + std::to_string(compressed) +
                                  " bytes of gzip data can hold");
+        check_memory(data_size + expected + bytes, path, sizes_field.name);
         const std::vector<uint8_t> file = read_file(data_path);
         const std::vector<uint8_t> raw =
             gunzip(file.data() + start, size_t(compressed), size_t(expected), path, data_field);
@@ -402,11 +404,10 @@ void write_nrrd(const Volume& vol, const std::string& path, bool gzip_encoding) 
     if (detached) {
         const std::string stem = path.substr(0, path.size() - 5);
         const std::string data_path = stem + (gzip_encoding ? ".raw.gz" : ".raw");
-        write_file_atomic(data_path,
-                          [&](std::FILE* f) { write_bytes(f, data, data_bytes, data_path); });
         header += "data file: " + basename(data_path) + "\n";
-        write_file_atomic(
-            path, [&](std::FILE* f) { write_bytes(f, header.data(), header.size(), path); });
+        write_files_atomic(
+            {{data_path, [&](std::FILE* f) { write_bytes(f, data, data_bytes, data_path); }},
+             {path, [&](std::FILE* f) { write_bytes(f, header.data(), header.size(), path); }}});
     } else {
         header += "\n";
         write_file_atomic(path, [&](std::FILE* f) {

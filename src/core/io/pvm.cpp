@@ -319,6 +319,11 @@ std::vector<uint8_t> dds_decode(const uint8_t* data, size_t size, uint64_t max_b
             throw InputError(file, field,
                              "decodes to more than " + std::to_string(max_bytes) +
                                  " bytes, more than any PVM volume vvis reads");
+        // Zero-width runs cost 10 bits per 127 bytes: a small file can decode to far more
+        // than the machine holds, so the output is checked against free memory as it grows
+        // (every 64 MiB), before the vector reallocates.
+        if ((out.size() + count) >> 26 != out.size() >> 26)
+            check_memory(2 * (uint64_t(out.size()) + count), file, field);
         for (unsigned k = 0; k < count; ++k) {
             const int r = int(in.read(width)) - bias;
             const size_t i = out.size();
@@ -402,6 +407,7 @@ Volume read_pvm(const std::string& path) {
                              "the voxels (" + dims_text(h.dims, type) + ") need " +
                                  std::to_string(bytes) + " bytes, but the DDS stream holds only " +
                                  std::to_string(after) + " after the header");
+        check_memory(bytes, path, "dimensions");
         vol = Volume(h.dims, type, h.spacing);
         fill_voxels(pvm.data() + h.data_offset, size_t(bytes), Endian::Big, vol, path, "data");
         parse_trailer(pvm.data() + h.data_offset + bytes, size_t(after - bytes), h.version, path,
@@ -427,6 +433,7 @@ Volume read_pvm(const std::string& path) {
             throw InputError(
                 path, h.version < 3 ? "data" : "description",
                 std::to_string(trailer) + " bytes follow the voxels, more than a PVM file holds");
+        check_memory(bytes, path, "dimensions");
         vol = Volume(h.dims, type, h.spacing);
         read_voxels(path, h.data_offset, Endian::Big, vol, "data");
         const std::vector<uint8_t> tail = read_range(path, h.data_offset + bytes, trailer);

@@ -68,6 +68,7 @@ Volume read_raw(const std::string& path, const std::string& description) {
                          "'" + description + "' needs exactly " + std::to_string(need) +
                              " bytes, the file has " + std::to_string(size));
 
+    check_memory(need, path, "description");
     Volume vol(layout.dims, layout.type);
     read_voxels(path, 0, layout.endian, vol, "description");
     vol.update_value_range();

@@ -316,7 +316,8 @@ Volume read_tiff_series(const std::vector<std::string>& paths, const Spacing& sp
     if (pages.empty()) throw InputError(files[0], "TIFF", "holds no full-resolution image");
 
     const Dims dims{first.width, first.height, int64_t(pages.size())};
-    checked_voxel_count(dims, first.type, files[0], "ImageWidth ImageLength");
+    const int64_t count = checked_voxel_count(dims, first.type, files[0], "ImageWidth ImageLength");
+    check_memory(uint64_t(count) * voxel_bytes(first.type), files[0], "ImageWidth ImageLength");
     Volume vol(dims, first.type, spacing);
     const size_t slice_bytes = size_t(first.width) * first.height * voxel_bytes(first.type);
 
