@@ -11,8 +11,10 @@
 //    visibility query by half a material-table bin), and a relevant brick's positions are
 //    sampled as one run, without a brick lookup per sample; inside it, a cell whose 8
 //    corners are all below the TF's first visible bin (CellMask, cached per scene by the
-//    renderer) is not interpolated. The image is the same with skipping on or off, bit for
-//    bit.
+//    renderer) is not interpolated. From an irrelevant brick the ray leaps as far as the
+//    scene's chessboard distance to the nearest relevant brick allows (Scene::brick_leap),
+//    landing on a position the brick walk would also have skipped to or past. The image is
+//    the same with skipping on or off, bit for bit.
 //  - A TF without gradient dependence is looked up per density bin; opacity and emission
 //    weight of a full step are tabulated per bin once per frame (the last, shorter segment
 //    of a ray computes its own).
@@ -122,6 +124,7 @@ class Raycast1Point {
           headlight_(c.light.x == c.half.x && c.light.y == c.half.y && c.light.z == c.half.z) {}
     void begin() { acc_.reset(); }
     bool relevant(int64_t brick) const { return c_.visible[brick] != 0; }
+    const uint8_t* visible() const { return c_.visible; }
     bool terminated() const { return acc_.stopped; }
     void finish(float* p) const { acc_.finish(p); }
 
@@ -213,10 +216,17 @@ Image cast_point_rays(const RayFrame& frame, const View& view, bool skipping,
     Image image(view.width, view.height);
     const BrickGrid* bricks = scene.bricks.get();
     skipping = skipping && bricks;
+    // The leap distances belong to the scene's brick visibility: used only when the ray
+    // function skips by that.
+    const uint8_t* leap = !scene.brick_leap.empty() &&
+                                  scene.brick_leap.size() == scene.brick_visible.size() &&
+                                  make().visible() == scene.brick_visible.data()
+                              ? scene.brick_leap.data()
+                              : nullptr;
     if (!skipping) mask = nullptr;
     const int tile = std::max(1, frame.settings->tile_size);
     const int tiles_x = (view.width + tile - 1) / tile, tiles_y = (view.height + tile - 1) / tile;
-    std::atomic<int64_t> samples{0}, skipped{0}, terminated{0}, rays{0};
+    RayCounters counters;
     const double inv_sp[3] = {1 / frame.spacing[0], 1 / frame.spacing[1], 1 / frame.spacing[2]};
     const int64_t bsize = bricks ? bricks->brick_size() : 1;
     int bshift = -1;  // log2 of a power-of-two brick size
@@ -313,10 +323,18 @@ Image cast_point_rays(const RayFrame& frame, const View& view, bool skipping,
                                 exit_scale[a] = double(bsize) * frame.spacing[a] * inv_d[a];
                                 exit_base[a] = dd[a] != 0 ? -oo[a] * inv_d[a] : 1e300;
                             }
+                            // Positions per voxel of movement along the fastest axis,
+                            // from the fixed-point step itself.
+                            int64_t fastest = 1;
+                            for (int a = 0; a < 3; ++a)
+                                fastest =
+                                    std::max(fastest, delta.v[a] < 0 ? -delta.v[a] : delta.v[a]);
+                            const double positions_per_voxel = kFixedOne / double(fastest);
                             bool placed = true;  // q is position k
                             for (int64_t k = 0; go && k < fronts;) {
                                 if (!placed) q = at(k);
                                 placed = true;
+                                const int64_t k_start = k;
                                 // The brick of the voxel (cell corner) that holds position k,
                                 // where the ray leaves it, and the first position beyond (the
                                 // brick holds position k, so truncation is floor here).
@@ -332,9 +350,19 @@ Image cast_point_rays(const RayFrame& frame, const View& view, bool skipping,
                                 const double f = (t_exit - t0) * inv_step;
                                 const int64_t next =
                                     f < double(fronts) ? std::max(k + 1, int64_t(f) + 1) : fronts;
-                                if (!fn.relevant(bricks->brick_index(b[0], b[1], b[2]))) {
+                                const int64_t bi = bricks->brick_index(b[0], b[1], b[2]);
+                                if (!fn.relevant(bi)) {
                                     ++n_skipped;
                                     k = next;
+                                    // Leap: (D - 1) bricks less half a voxel of slack for
+                                    // the fixed-point positions, as whole steps.
+                                    if (leap && leap[bi] > 1) {
+                                        const double room =
+                                            double(leap[bi] - 1) * double(bsize) - 0.5;
+                                        const int64_t far =
+                                            k_start + int64_t(room * positions_per_voxel);
+                                        if (far > k) k = std::min(far, fronts);
+                                    }
                                     placed = false;
                                     continue;
                                 }
@@ -348,18 +376,9 @@ Image cast_point_rays(const RayFrame& frame, const View& view, bool skipping,
                     }
                 }
             }
-            samples += n_samples;
-            skipped += n_skipped;
-            terminated += n_terminated;
-            rays += n_rays;
+            counters.add(n_samples, n_skipped, n_terminated, n_rays);
         });
-    if (stats) {
-        stats->samples = samples;
-        stats->bricks_skipped = skipped;
-        stats->rays_terminated = terminated;
-        stats->rays = rays;
-        stats->cancelled = frame.settings->cancelled();
-    }
+    counters.report(stats, frame.settings->cancelled());
     return image;
 }
 

@@ -88,7 +88,7 @@ Image cast_rays(const RayFrame& frame, const View& view, bool skipping, const Sa
     skipping = skipping && bricks && settings.interpolation != Interpolation::Cubic;
     const int tile = std::max(1, settings.tile_size);
     const int tiles_x = (view.width + tile - 1) / tile, tiles_y = (view.height + tile - 1) / tile;
-    std::atomic<int64_t> samples{0}, skipped{0}, terminated{0}, rays{0};
+    RayCounters counters;
     const double inv_sp[3] = {1 / frame.spacing[0], 1 / frame.spacing[1], 1 / frame.spacing[2]};
     const int64_t bsize = bricks ? bricks->brick_size() : 1;
     const double inv_bsize = 1.0 / double(bsize);
@@ -172,18 +172,9 @@ Image cast_rays(const RayFrame& frame, const View& view, bool skipping, const Sa
                     }
                 }
             }
-            samples += n_samples;
-            skipped += n_skipped;
-            terminated += n_terminated;
-            rays += n_rays;
+            counters.add(n_samples, n_skipped, n_terminated, n_rays);
         });
-    if (stats) {
-        stats->samples = samples;
-        stats->bricks_skipped = skipped;
-        stats->rays_terminated = terminated;
-        stats->rays = rays;
-        stats->cancelled = frame.settings->cancelled();
-    }
+    counters.report(stats, frame.settings->cancelled());
     return image;
 }
 

@@ -1,5 +1,6 @@
 #include "cpu/renderer.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/error.h"
@@ -116,8 +117,48 @@ Scene prepare_scene(const Volume& volume, TransferFunction tf, const SceneOption
                                                          std::min(1.0f, r.density_max + half_d),
                                                          0.0f, std::min(1.0f, gmax + half_g));
     }
+    scene.brick_leap = chessboard_distances(scene.brick_visible, scene.bricks->brick_dims());
     scene.classification = std::move(classification);
     return scene;
+}
+
+std::vector<uint8_t> chessboard_distances(const std::vector<uint8_t>& visible, const Dims& dims) {
+    // Two raster passes over the 13 already-visited neighbours each (Rosenfeld & Pfaltz's
+    // sequential distance transform, exact for the chessboard metric), saturating at 255.
+    std::vector<uint8_t> d(visible.size());
+    for (size_t i = 0; i < d.size(); ++i) d[i] = visible[i] ? 0 : 255;
+    const auto at = [&](int64_t x, int64_t y, int64_t z) -> uint8_t& {
+        return d[size_t(x + dims.x * (y + dims.y * z))];
+    };
+    const auto pass = [&](int sign) {
+        const int64_t n[3] = {dims.x, dims.y, dims.z};
+        for (int64_t zz = 0; zz < n[2]; ++zz)
+            for (int64_t yy = 0; yy < n[1]; ++yy)
+                for (int64_t xx = 0; xx < n[0]; ++xx) {
+                    const int64_t x = sign > 0 ? xx : n[0] - 1 - xx;
+                    const int64_t y = sign > 0 ? yy : n[1] - 1 - yy;
+                    const int64_t z = sign > 0 ? zz : n[2] - 1 - zz;
+                    uint8_t& c = at(x, y, z);
+                    if (c == 0) continue;
+                    int best = c;
+                    // Neighbours earlier in this pass's raster order: the previous slice's
+                    // 9, the previous row's 3 and the previous voxel.
+                    for (int dz = -1; dz <= 0; ++dz)
+                        for (int dy = -1; dy <= 1; ++dy)
+                            for (int dx = -1; dx <= 1; ++dx) {
+                                if (dz == 0 && (dy > 0 || (dy == 0 && dx >= 0))) continue;
+                                const int64_t X = x + sign * dx, Y = y + sign * dy,
+                                              Z = z + sign * dz;
+                                if (X < 0 || Y < 0 || Z < 0 || X >= n[0] || Y >= n[1] || Z >= n[2])
+                                    continue;
+                                best = std::min(best, int(at(X, Y, Z)) + 1);
+                            }
+                    c = uint8_t(std::min(best, 255));
+                }
+    };
+    pass(1);
+    pass(-1);
+    return d;
 }
 
 RayFrame make_frame(const Scene& scene, const View& view, const RenderSettings& settings,

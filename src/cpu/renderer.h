@@ -96,6 +96,26 @@ struct RenderStats {
     bool cancelled = false;  // settings.cancel was raised: the image is incomplete
 };
 
+// The ray casters' work counters for one frame: each tile adds its totals once.
+struct RayCounters {
+    std::atomic<int64_t> samples{0}, skipped{0}, terminated{0}, rays{0};
+    void add(int64_t n_samples, int64_t n_skipped, int64_t n_terminated, int64_t n_rays) {
+        samples += n_samples;
+        skipped += n_skipped;
+        terminated += n_terminated;
+        rays += n_rays;
+    }
+    // Into *stats (when non-null), with whether the frame was cancelled.
+    void report(RenderStats* stats, bool cancelled) const {
+        if (!stats) return;
+        stats->samples = samples;
+        stats->bricks_skipped = skipped;
+        stats->rays_terminated = terminated;
+        stats->rays = rays;
+        stats->cancelled = cancelled;
+    }
+};
+
 // Everything derived from one volume and one transfer function. The gradients and bricks
 // are computed only when needed (prepare_scene); a renderer that needs gradients the
 // scene lacks computes nothing itself but says so.
@@ -106,6 +126,12 @@ struct Scene {
     std::shared_ptr<const Classification> classification;
     // Per brick: could anything in it be visible under the classification?
     std::vector<uint8_t> brick_visible;
+    // Per brick: the chessboard (L-infinity) distance, in bricks, to the nearest brick that
+    // could be visible (0 for those, at most 255; 255 everywhere when none is). A ray in an
+    // invisible brick of distance D can move (D - 1) bricks along every axis without
+    // reaching a visible one: empty-space leaping (Sramek & Kaufman, "Fast ray-tracing of
+    // rectilinear volume data using distance transforms", IEEE TVCG 6(3), 2000).
+    std::vector<uint8_t> brick_leap;
     // The box rays are clipped to: voxel centres, world units.
     double box_max[3] = {0, 0, 0};
 };
@@ -121,6 +147,8 @@ struct SceneOptions {
 // Builds the scene's derived fields for a transfer function: gradients only when the TF
 // (or options) needs them, bricks always, brick visibility from the classification.
 Scene prepare_scene(const Volume& volume, TransferFunction tf, const SceneOptions& options = {});
+// Scene::brick_leap from the bricks' visibility (brick_dims bricks, x fastest).
+std::vector<uint8_t> chessboard_distances(const std::vector<uint8_t>& visible, const Dims& dims);
 // The scene points at the volume: a temporary would dangle.
 Scene prepare_scene(Volume&& volume, TransferFunction tf,
                     const SceneOptions& options = {}) = delete;
