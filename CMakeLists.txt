@@ -91,6 +91,11 @@ file(GLOB VVIS_APP_SOURCES CONFIGURE_DEPENDS src/app/*.cpp)
 file(GLOB VVIS_VIEWER_SOURCES CONFIGURE_DEPENDS src/app/viewer*.cpp src/app/render_worker.cpp)
 list(REMOVE_ITEM VVIS_APP_SOURCES ${VVIS_VIEWER_SOURCES})
 add_executable(vvis ${VVIS_APP_SOURCES})
+# `vvis bench --quick|--full` finds the bundled sample and ../shared/data beside the source
+# (both can be given on the command line instead).
+get_filename_component(VVIS_APP_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" ABSOLUTE)
+set_property(SOURCE src/app/bench_suite.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+             VVIS_SOURCE_DIR="${CMAKE_SOURCE_DIR}" VVIS_SHARED_DATA="${VVIS_APP_SHARED_DATA}")
 target_link_libraries(vvis PRIVATE vvis_core)
 if(TARGET CLI11::CLI11)
   target_link_libraries(vvis PRIVATE CLI11::CLI11)
@@ -122,8 +127,8 @@ if(VVIS_BUILD_TESTS)
   file(GLOB VVIS_TEST_SOURCES CONFIGURE_DEPENDS tests/*.cpp)
   add_executable(vvis_tests ${VVIS_TEST_SOURCES})
   # The preferences file (~/.vis.conf) depends on core only; the atomic-save test kills its
-  # saves.
-  target_sources(vvis_tests PRIVATE src/app/preferences.cpp)
+  # saves. The bench suite's row logic (pure functions, no CLI) is tested on hand-made rows.
+  target_sources(vvis_tests PRIVATE src/app/preferences.cpp src/app/bench_suite_rows.cpp)
   target_link_libraries(vvis_tests PRIVATE vvis_core GTest::gtest GTest::gtest_main
                         ZLIB::ZLIB TIFF::TIFF)
   if(VVIS_HAVE_CLASSIFY)

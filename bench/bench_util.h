@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "classify/tf_presets.h"
+
 namespace vvis::bench {
 
 // Median wall time in milliseconds of `runs` calls of work.
@@ -27,17 +29,10 @@ inline double median_ms(int runs, const std::function<void()>& work) {
     return n % 2 ? ms[n / 2] : 0.5 * (ms[n / 2 - 1] + ms[n / 2]);
 }
 
-// Opacity 0 below 112/255, 1 above 144/255 per voxel length, white, Phong ka 0.2 kd 0.7
-// ks 0.3 n 20: the TF of the Marschner-Lobb speed and accuracy targets.
+// The TF of the Marschner-Lobb speed and accuracy targets (classify/tf_presets.h, shared
+// with `vvis bench --quick|--full`).
 inline const char* marschner_lobb_ramp_tf() {
-    return R"(<vvis-transfer-function version="1">
-  <curve description="ML ramp: opacity 0 below 112, 1 above 144 of 255">
-    <point density="0.4392156862745098" r="1" g="1" b="1" opacity="0"/>
-    <point density="0.5647058823529412" r="1" g="1" b="1" opacity="1"/>
-    <point density="1" r="1" g="1" b="1" opacity="1"/>
-    <shading ambient="0.2" diffuse="0.7" specular="0.3" exponent="20"/>
-  </curve>
-</vvis-transfer-function>)";
+    return marschner_lobb_ramp_tf_xml();
 }
 
 // The options the rendering benches share: --size N --views V --runs R --sample FILE and,

@@ -2,6 +2,7 @@
 // run time of several runs beside the error against `reference` (RMSE, PSNR, max abs over
 // RGB in [0, 1], computed on the float images). Writes each image and a markdown and CSV
 // table into --out. The README's main job runs this on the bundled sample.
+// vvis bench --quick|--full: the benchmark suite (bench_suite.h); this file only wires it.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -9,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "app/bench_suite.h"
 #include "app/commands.h"
 #include "classify/suggest.h"
 #include "classify/tf_xml.h"
@@ -28,7 +30,42 @@ struct BenchOptions {
     std::string tf, out = "out", size = "256x256", renderers;
     double step = 1, azimuth = 0, elevation = 0;
     int runs = 5;
+    bool quick = false, full = false;
+    std::string sample, shared_data;
 };
+
+// Options of one mode given in the other: the suite chooses its own cases and views.
+void check_mode(const BenchOptions& o, const std::vector<CLI::Option*>& file_only,
+                const std::vector<CLI::Option*>& suite_only) {
+    const bool suite = o.quick || o.full;
+    if (o.quick && o.full)
+        throw InputError("command line", "--quick", "give either --quick or --full, not both");
+    if (suite && !o.files.empty())
+        throw InputError("command line", "FILE",
+                         "--quick and --full choose their own volumes; give no FILE");
+    if (!suite && o.files.empty())
+        throw InputError("command line", "FILE",
+                         "needs a volume FILE, or --quick / --full for the benchmark suite");
+    for (const CLI::Option* opt : suite ? file_only : suite_only)
+        if (opt->count() > 0)
+            throw InputError("command line", opt->get_name(),
+                             suite ? "applies only to `vvis bench FILE`, not to the suite"
+                                   : "applies only to `vvis bench --quick|--full`");
+}
+
+void run_suite(const BenchOptions& o, bool out_given) {
+    suite::SuiteOptions s;
+    s.full = o.full;
+    if (out_given) s.out = o.out;
+    s.runs = o.runs;
+    std::string rest = o.renderers;
+    for (size_t p; (p = rest.find(',')) != std::string::npos; rest = rest.substr(p + 1))
+        s.renderers.push_back(rest.substr(0, p));
+    if (!rest.empty()) s.renderers.push_back(rest);
+    s.sample = o.sample;
+    s.shared_data = o.shared_data;
+    suite::run_suite(s);
+}
 
 double median(std::vector<double> v) {
     std::sort(v.begin(), v.end());
@@ -149,20 +186,41 @@ void add_bench_command(CLI::App& app) {
     auto o = std::make_shared<BenchOptions>();
     auto* cmd = app.add_subcommand(
         "bench",
-        "run time against error: every renderer on one view, median of --runs, PSNR "
-        "against reference; images and renderers.md/.csv into --out");
-    cmd->add_option("FILE", o->files, "volume file")->required();
-    cmd->add_option("--tf", o->tf, "transfer function XML (default: automatic)");
-    cmd->add_option("--out", o->out, "output folder (default out)");
-    cmd->add_option("--size", o->size, "image size WxH (default 256x256)");
-    cmd->add_option("--step", o->step, "step in units of the X spacing (default 1)");
-    cmd->add_option("--runs", o->runs, "runs per renderer; the median is reported (default 5)");
-    cmd->add_option("--azimuth", o->azimuth, "degrees");
-    cmd->add_option("--elevation", o->elevation, "degrees");
+        "run time against error: every renderer on one view of FILE, median of --runs, PSNR "
+        "against reference; images and renderers.md/.csv into --out. With --quick or --full "
+        "instead of FILE: the benchmark suite (suite.csv, suite.md into --out)");
+    cmd->add_option("FILE", o->files, "volume file");
+    cmd->add_flag("--quick", o->quick,
+                  "the suite, every section on fewer cases (about 5 minutes on 2 cores)");
+    cmd->add_flag("--full", o->full, "the suite's complete matrix (under an hour on 2 cores)");
+    CLI::Option* out =
+        cmd->add_option("--out", o->out, "output folder (default out; the suite: out/bench-suite)");
+    std::vector<CLI::Option*> file_only = {
+        cmd->add_option("--tf", o->tf, "transfer function XML (default: automatic)"),
+        cmd->add_option("--size", o->size, "image size WxH (default 256x256)"),
+        cmd->add_option("--step", o->step, "step in units of the X spacing (default 1)"),
+        cmd->add_option("--azimuth", o->azimuth, "degrees"),
+        cmd->add_option("--elevation", o->elevation, "degrees")};
+    cmd->add_option("--runs", o->runs,
+                    "runs per renderer; the median is reported (default 5; the suite: >= 5)");
     cmd->add_option("--renderers", o->renderers,
                     "comma-separated subset (default: every renderer, GL ones where GL works)");
+    const std::vector<CLI::Option*> suite_only = {
+        cmd->add_option("--sample", o->sample,
+                        "suite: the bundled sample (default: data/brainsmall.dat of the source)"),
+        cmd->add_option("--shared-data", o->shared_data,
+                        "suite: the folder of the shared volumes (default: ../shared/data beside "
+                        "the source)")};
     add_input_options(*cmd, o->input);
-    cmd->callback([o]() { run(*o); });
+    for (const char* name : {"--raw", "--spacing", "--series"})
+        file_only.push_back(cmd->get_option(name));
+    cmd->callback([o, out, file_only, suite_only]() {
+        check_mode(*o, file_only, suite_only);
+        if (o->quick || o->full)
+            run_suite(*o, out->count() > 0);
+        else
+            run(*o);
+    });
 }
 
 }  // namespace vvis::app
