@@ -144,14 +144,18 @@ TransferFunction boxes_tf_for(const Volume& volume) {
 }
 
 std::vector<View> suite_views(ViewKind kind, int views, int side) {
-    static const double axis[][2] = {{0, 0}, {45, 0}, {90, 0}};
-    static const double oblique[][2] = {{30, 25}, {120, -40}, {215, 10}};
+    struct Angles {
+        double azimuth, elevation;
+    };
+    static const std::vector<Angles> axis = {{0, 0}, {45, 0}, {90, 0}};
+    static const std::vector<Angles> oblique = {{30, 25}, {120, -40}, {215, 10}};
+    const std::vector<Angles>& angles = kind == ViewKind::Axis ? axis : oblique;
     std::vector<View> out;
     for (int k = 0; k < views; ++k) {
         View v;
         v.width = v.height = side;
-        v.azimuth = (kind == ViewKind::Axis ? axis : oblique)[k % 3][0];
-        v.elevation = (kind == ViewKind::Axis ? axis : oblique)[k % 3][1];
+        v.azimuth = angles[size_t(k) % angles.size()].azimuth;
+        v.elevation = angles[size_t(k) % angles.size()].elevation;
         out.push_back(v);
     }
     return out;
