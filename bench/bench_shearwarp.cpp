@@ -1,19 +1,29 @@
-// shearwarp: setup (RLE build), time per frame and error (issue 5's acceptance table).
+// shearwarp: setup (RLE build), time per frame and error (issue 5's acceptance table),
+// with VolPack (Lacroute's shear-warp library) as a peer in the same run.
 //
-//   build/bench_shearwarp [--size N] [--views V] [--runs R] [--sample FILE]
+//   build/bench_shearwarp [--size N] [--views V] [--runs R] [--out DIR] [--sample FILE]
+//                         [--cases ml,sphere,sample]
 //
 // Cases: Marschner-Lobb 128^3 and the 256^3 test sphere (uint8) with the ML ramp TF of
 // bench_render (lit, headlight), PSNR against `reference --analytic ml|sphere`; the bundled
 // sample with its automatic TF against the grid reference. N x N orthographic (default
 // 512), V views around Y at elevation 20 (default 8), PSNR on the first view. For interp
-// linear/nearest x intermediate scale 1/2/3 x threads 1/2: RLE build ms (first frame of a
-// fresh renderer), median over R runs of the mean frame ms, PSNR, fraction of voxels
-// processed (samples / voxels). Prints a markdown table.
+// linear/nearest x intermediate scale 1/2/3 x threads 1/2 (plus VolPack's minimum voxel
+// opacity 0.05 at scale 1): RLE build ms (first frame of a fresh renderer, the one axis
+// it needs), the build of all three axes, median over R runs of the mean frame ms, PSNR,
+// fraction of voxels processed (samples / voxels).
+// VolPack rows (when CMake found it, bench/peers/volpack_peer.h): the same scene, TF
+// (classify's tables), views and framing through vpClassifyVolume (setup: classification
+// and the run-length encodings of all three axes) and vpRenderClassifiedVolume (frame:
+// vpShadeTable + render), single-threaded; RGB, grey where the TF is grey, and minimum
+// voxel opacity 0.05. Prints one markdown table and, per case, issue 5's targets. With
+// --out DIR, writes the first view of the reference, shearwarp and VolPack as PNGs there.
 #include <tbb/global_control.h>
 
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -21,11 +31,16 @@
 #include "classify/suggest.h"
 #include "classify/tf_xml.h"
 #include "core/generators.h"
+#include "core/io/io_util.h"
 #include "core/metrics.h"
 #include "core/progress.h"
 #include "core/volume_io.h"
 #include "cpu/registry.h"
 #include "cpu/shearwarp.h"
+#include "cpu/shearwarp_rle.h"
+#ifdef VVIS_HAVE_VOLPACK
+#include "peers/volpack_peer.h"
+#endif
 
 using namespace vvis;
 
@@ -33,13 +48,58 @@ namespace {
 
 const char* kRampTf = bench::marschner_lobb_ramp_tf();
 
+std::vector<std::string> split_list(const std::string& s) {
+    std::vector<std::string> parts;
+    size_t begin = 0;
+    while (begin <= s.size()) {
+        const size_t end = std::min(s.find(',', begin), s.size());
+        if (end > begin) parts.push_back(s.substr(begin, end - begin));
+        begin = end + 1;
+    }
+    return parts;
+}
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+// One row of the combined table.
+struct Row {
+    std::string renderer, interp, scale;
+    int threads = 1;
+    double setup_ms = 0, setup_all_ms = 0, frame_ms = 0, psnr = 0, processed = 0;
+    bool volpack = false;
+};
+
+void print_row(const std::string& name, const Row& r) {
+    std::printf("| %s | %s | %s | %s | %d | %.1f | %.1f | %.2f | %.2f | %.1f %% |\n", name.c_str(),
+                r.renderer.c_str(), r.interp.c_str(), r.scale.c_str(), r.threads, r.setup_ms,
+                r.setup_all_ms, r.frame_ms, r.psnr, 100.0 * r.processed);
+    std::fflush(stdout);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+    std::vector<std::string> case_names = {"ml", "sphere", "sample"};
+    std::vector<char*> rest = {argv[0]};
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        if (i + 1 < argc && a == "--cases")
+            case_names = split_list(argv[++i]);
+        else
+            rest.push_back(argv[i]);
+    }
     bench::RenderBenchOptions opts;
-    if (!bench::parse_render_bench_options(argc, argv, false, &opts)) return 2;
+    if (!bench::parse_render_bench_options(int(rest.size()), rest.data(), true, &opts)) {
+        std::fprintf(stderr, "  [--cases ml,sphere,sample]\n");
+        return 2;
+    }
     const int size = opts.size, views = opts.views, runs = opts.runs;
     const std::string& sample = opts.sample;
+    const std::string& out = opts.out;
+    if (!out.empty()) std::filesystem::create_directories(out);
     set_progress_enabled(false);
     register_cpu_renderers();
     const auto view_at = [&](int k) {
@@ -50,67 +110,251 @@ int main(int argc, char** argv) {
         return v;
     };
     struct Case {
-        std::string name;
+        std::string key, name;
         Volume volume;
         Scene scene;
         Image reference;
     };
-    std::vector<Case> cases(3);
-    cases[0].name = "marschner-lobb 128^3";
-    cases[0].volume = make_marschner_lobb(128);
-    cases[1].name = "sphere 256^3";
-    cases[1].volume = make_test_sphere(256);
-    cases[2].name = "bundled sample";
-    cases[2].volume = read_volume(sample);
-    for (int c = 0; c < 3; ++c) {
-        Case& k = cases[size_t(c)];
-        k.scene = prepare_scene(k.volume, c < 2 ? parse_transfer_function(kRampTf, "ramp")
-                                                : automatic_transfer_function(k.volume));
+    std::vector<Case> cases;
+    for (const std::string& key : case_names) {
+        Case k;
+        k.key = key;
+        if (key == "ml") {
+            k.name = "marschner-lobb 128^3";
+            k.volume = make_marschner_lobb(128);
+        } else if (key == "sphere") {
+            k.name = "sphere 256^3";
+            k.volume = make_test_sphere(256);
+        } else if (key == "sample") {
+            k.name = "bundled sample";
+            k.volume = read_volume(sample);
+        } else {
+            std::fprintf(stderr, "bench_shearwarp: unknown case %s (ml, sphere, sample)\n",
+                         key.c_str());
+            return 2;
+        }
+        cases.push_back(std::move(k));
+    }
+    for (Case& k : cases) {
+        k.scene =
+            prepare_scene(k.volume, k.key != "sample" ? parse_transfer_function(kRampTf, "ramp")
+                                                      : automatic_transfer_function(k.volume));
         RenderSettings s;
-        s.analytic = c == 0 ? "ml" : (c == 1 ? "sphere" : "");
+        s.analytic = k.key == "sample" ? "" : k.key;
         std::fprintf(stderr, "bench_shearwarp: reference for %s ...\n", k.name.c_str());
         k.reference = create_renderer("reference")->render(k.scene, view_at(0), s, nullptr);
+        if (!out.empty()) write_image(k.reference, io::join_path(out, k.key + "-reference.png"));
     }
     std::printf("%dx%d, %d views at elevation 20, median of %d runs\n\n", size, size, views, runs);
+#ifndef VVIS_HAVE_VOLPACK
+    std::printf("VolPack was not found at configure time (volpack.h + libvolpack): vvis only.\n\n");
+#endif
     std::printf(
-        "| case | interp | scale | threads | setup (RLE) ms | median ms/frame | PSNR dB | voxels "
-        "processed |\n"
-        "|---|---|---|---|---|---|---|---|\n");
+        "| case | renderer | interp | scale | threads | setup (RLE) ms | RLE 3 axes ms | median "
+        "ms/frame | PSNR dB | voxels processed |\n"
+        "|---|---|---|---|---|---|---|---|---|---|\n");
+    std::vector<std::string> notes;
     for (const Case& c : cases) {
-        for (Interpolation interp : {Interpolation::Linear, Interpolation::Nearest}) {
-            for (int scale : {1, 2, 3}) {
-                for (int threads : {1, 2}) {
-                    tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
-                                              size_t(threads));
-                    RenderSettings s;
-                    s.interpolation = interp;
-                    ShearWarpRenderer r({0, scale});
-                    RenderStats st;
-                    const Image first = r.render(c.scene, view_at(0), s, &st);
-                    const double setup = r.last_frame().rle_build_ms;
-                    const double error = psnr(first, c.reference);
-                    // Build every axis the views need before timing frames.
-                    for (int k = 0; k < views; ++k) r.render(c.scene, view_at(k), s, &st);
-                    std::vector<double> per_run;
-                    double fraction = 0;
-                    for (int run = 0; run < runs; ++run) {
-                        double ms = 0;
-                        fraction = 0;
-                        for (int k = 0; k < views; ++k) {
-                            r.render(c.scene, view_at(k), s, &st);
-                            ms += st.total_ms;
-                            fraction += r.last_frame().fraction_processed();
-                        }
-                        per_run.push_back(ms / views);
+        std::vector<Row> rows;
+        // ---- vvis shearwarp ----
+        struct Config {
+            Interpolation interp;
+            int scale;
+            double min_opacity;
+        };
+        std::vector<Config> configs;
+        for (Interpolation interp : {Interpolation::Linear, Interpolation::Nearest})
+            for (int scale : {1, 2, 3}) configs.push_back({interp, scale, 0.0});
+        configs.push_back({Interpolation::Linear, 1, 0.05});
+        configs.push_back({Interpolation::Nearest, 1, 0.05});
+        for (const Config& cfg : configs) {
+            for (int threads : {1, 2}) {
+                tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
+                                          size_t(threads));
+                RenderSettings s;
+                s.interpolation = cfg.interp;
+                const ShearWarpOptions so{cfg.min_opacity, cfg.scale};
+                ShearWarpRenderer r(so);
+                RenderStats st;
+                const Image first = r.render(c.scene, view_at(0), s, &st);
+                Row row;
+                row.renderer = cfg.min_opacity > 0 ? "shearwarp min-opacity 0.05" : "shearwarp";
+                row.interp = interpolation_name(cfg.interp);
+                row.scale = std::to_string(cfg.scale);
+                row.threads = threads;
+                row.setup_ms = r.last_frame().rle_build_ms;
+                row.psnr = psnr(first, c.reference);
+                if (!out.empty() && threads == 1 && cfg.scale == 1 && cfg.min_opacity == 0)
+                    write_image(first,
+                                io::join_path(out, c.key + "-shearwarp-" + row.interp + ".png"));
+                double encoded_mb = 0;
+                {  // All three axes, as VolPack's vpClassifyVolume builds them.
+                    ShearWarpRenderer all(so);
+                    for (int axis = 0; axis < 3; ++axis) {
+                        const auto e =
+                            all.encoding(c.scene, axis, cfg.interp != Interpolation::Nearest);
+                        row.setup_all_ms += e->build_ms;
+                        encoded_mb += double(e->byte_count()) / 1e6;
                     }
-                    std::sort(per_run.begin(), per_run.end());
-                    std::printf("| %s | %s | %d | %d | %.1f | %.2f | %.2f | %.1f %% |\n",
-                                c.name.c_str(), interpolation_name(interp), scale, threads, setup,
-                                per_run[per_run.size() / 2], error, 100.0 * fraction / views);
-                    std::fflush(stdout);
                 }
+                // Build every axis the views need before timing frames.
+                for (int k = 0; k < views; ++k) r.render(c.scene, view_at(k), s, &st);
+                std::vector<double> per_run;
+                // Where the frame time goes (RenderStats / last_frame()), over all frames.
+                double setup_ms = 0, composite_ms = 0, warp_ms = 0, total_ms = 0;
+                double samples = 0;
+                for (int run = 0; run < runs; ++run) {
+                    double ms = 0, fraction = 0;
+                    for (int k = 0; k < views; ++k) {
+                        r.render(c.scene, view_at(k), s, &st);
+                        ms += st.total_ms;
+                        fraction += r.last_frame().fraction_processed();
+                        total_ms += st.total_ms;
+                        setup_ms += st.setup_ms;
+                        composite_ms += r.last_frame().composite_ms;
+                        warp_ms += r.last_frame().warp_ms;
+                        samples += double(r.last_frame().samples);
+                    }
+                    per_run.push_back(ms / views);
+                    row.processed = fraction / views;
+                }
+                row.frame_ms = median(per_run);
+                print_row(c.name, row);
+                if (cfg.scale == 1 && cfg.min_opacity == 0) {
+                    const double n = double(runs) * views;
+                    char buf[512];
+                    std::snprintf(buf, sizeof buf,
+                                  "%s: shearwarp %s/1/%d thread%s: mean frame %.2f ms = tables "
+                                  "%.2f + composite %.2f + warp %.2f + other %.2f ms; %.0f "
+                                  "samples/frame, %.0f ns of composite per sample; RLE of the 3 "
+                                  "axes %.1f MB",
+                                  c.name.c_str(), row.interp.c_str(), threads,
+                                  threads > 1 ? "s" : "", total_ms / n, setup_ms / n,
+                                  composite_ms / n, warp_ms / n,
+                                  (total_ms - setup_ms - composite_ms - warp_ms) / n, samples / n,
+                                  samples > 0 ? composite_ms * 1e6 / samples : 0.0, encoded_mb);
+                    notes.push_back(buf);
+                }
+                rows.push_back(row);
             }
         }
+#ifdef VVIS_HAVE_VOLPACK
+        // ---- VolPack ----
+        try {
+            bench::VolPackPeer peer(c.scene, {});
+            if (!peer.warning().empty()) notes.push_back(c.name + ": VolPack: " + peer.warning());
+            struct VpConfig {
+                int channels;
+                double min_opacity;
+            };
+            std::vector<VpConfig> vp_configs = {{3, 0.0}};
+            if (peer.grey_ok()) vp_configs.push_back({1, 0.0});
+            vp_configs.push_back({3, 0.05});
+            double classified_at = -1, setup = 0;
+            for (const VpConfig& cfg : vp_configs) {
+                if (cfg.min_opacity != classified_at) {
+                    peer.set_min_voxel_opacity(cfg.min_opacity);
+                    setup = peer.classify();
+                    classified_at = cfg.min_opacity;
+                }
+                Row row;
+                row.volpack = true;
+                row.renderer = std::string("volpack ") + (cfg.channels == 3 ? "rgb" : "grey") +
+                               (cfg.min_opacity > 0 ? " min-opacity 0.05" : "") + " (" +
+                               std::to_string(peer.materials(cfg.channels)) + " material" +
+                               (peer.materials(cfg.channels) > 1 ? "s" : "") + ")";
+                row.interp = "pre-classified bilinear";
+                row.scale = "1";
+                row.threads = 1;
+                row.setup_ms = row.setup_all_ms = setup;
+                bench::VolPackFrame f;
+                const Image first = peer.render(view_at(0), cfg.channels, &f);
+                row.psnr = psnr(first, c.reference);
+                if (!out.empty())
+                    write_image(
+                        first, io::join_path(
+                                   out, c.key + "-volpack-" + (cfg.channels == 3 ? "rgb" : "grey") +
+                                            (cfg.min_opacity > 0 ? "-min" : "") + ".png"));
+                for (int k = 0; k < views; ++k) peer.render(view_at(k), cfg.channels, &f);
+                std::vector<double> per_run, shade;
+                for (int run = 0; run < runs; ++run) {
+                    double ms = 0, shade_ms = 0;
+                    for (int k = 0; k < views; ++k) {
+                        peer.render(view_at(k), cfg.channels, &f);
+                        ms += f.total_ms();
+                        shade_ms += f.shade_ms;
+                    }
+                    per_run.push_back(ms / views);
+                    shade.push_back(shade_ms / views);
+                }
+                row.frame_ms = median(per_run);
+                row.processed = peer.stored_fraction();
+                print_row(c.name, row);
+                rows.push_back(row);
+                char buf[256];
+                std::snprintf(buf, sizeof buf,
+                              "%s: %s: raw voxels %.0f ms (not in setup), vpShadeTable %.2f "
+                              "ms of the frame, RLE of the 3 axes %.1f MB; voxels column = "
+                              "voxels stored in the RLE",
+                              c.name.c_str(), row.renderer.c_str(), peer.prepare_ms(),
+                              median(shade), peer.rle_mb());
+                notes.push_back(buf);
+            }
+        } catch (const std::exception& e) {
+            notes.push_back(c.name + ": VolPack failed: " + e.what());
+        }
+        // ---- issue 5's targets ----
+        const Row* vp = nullptr;
+        for (const Row& r : rows)
+            if (r.volpack && r.renderer.find("rgb") != std::string::npos &&
+                r.renderer.find("min-opacity") == std::string::npos)
+                vp = &r;
+        const Row* sw1 = nullptr;
+        for (const Row& r : rows)
+            if (!r.volpack && r.renderer == "shearwarp" && r.interp == "linear" && r.scale == "1" &&
+                r.threads == 1)
+                sw1 = &r;
+        if (vp && sw1) {
+            char buf[512];
+            std::snprintf(
+                buf, sizeof buf,
+                "%s: target 1 (shearwarp linear/1/1 thread no slower, >= 6 dB "
+                "higher): %.2f vs %.2f ms, %+.2f dB -> %s",
+                c.name.c_str(), sw1->frame_ms, vp->frame_ms, sw1->psnr - vp->psnr,
+                sw1->frame_ms <= vp->frame_ms && sw1->psnr >= vp->psnr + 6 ? "holds" : "misses");
+            notes.push_back(buf);
+            const Row* fast = nullptr;
+            for (const Row& r : rows)
+                if (!r.volpack && r.threads == 2 && r.psnr >= vp->psnr &&
+                    (!fast || r.frame_ms < fast->frame_ms))
+                    fast = &r;
+            if (fast)
+                std::snprintf(buf, sizeof buf,
+                              "%s: target 2 (>= 2x faster at equal PSNR, 2 threads): fastest "
+                              "2-thread row with PSNR >= %.2f dB is %s %s/%s at %.2f ms "
+                              "(%.2f dB): %.2fx -> %s",
+                              c.name.c_str(), vp->psnr, fast->renderer.c_str(),
+                              fast->interp.c_str(), fast->scale.c_str(), fast->frame_ms, fast->psnr,
+                              vp->frame_ms / fast->frame_ms,
+                              vp->frame_ms >= 2 * fast->frame_ms ? "holds" : "misses");
+            else
+                std::snprintf(buf, sizeof buf,
+                              "%s: target 2: no 2-thread shearwarp row reaches VolPack's %.2f dB "
+                              "-> misses",
+                              c.name.c_str(), vp->psnr);
+            notes.push_back(buf);
+            std::snprintf(buf, sizeof buf,
+                          "%s: target 3 (RLE build no slower than VolPack's %.1f ms): "
+                          "shearwarp linear/1 thread first axis %.1f ms, all 3 axes %.1f ms -> %s",
+                          c.name.c_str(), vp->setup_ms, sw1->setup_ms, sw1->setup_all_ms,
+                          sw1->setup_all_ms <= vp->setup_ms ? "holds (3 axes)"
+                          : sw1->setup_ms <= vp->setup_ms   ? "holds for one axis only"
+                                                            : "misses");
+            notes.push_back(buf);
+        }
+#endif
     }
+    std::printf("\n");
+    for (const std::string& n : notes) std::printf("- %s\n", n.c_str());
     return 0;
 }

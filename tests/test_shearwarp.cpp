@@ -13,6 +13,7 @@
 #include "cpu/registry.h"
 #include "cpu/shearwarp.h"
 #include "cpu/shearwarp_rle.h"
+#include "cpu/shearwarp_warp.h"
 #include "render_test_util.h"
 
 namespace vvis {
@@ -237,6 +238,113 @@ TEST(ShearWarp, RegisteredAndRejectsPerspective) {
     View view = view_at(0, 0, 8);
     view.perspective = true;
     EXPECT_THROW(r->render(scene, view, RenderSettings{}, nullptr), InputError);
+}
+
+// The warp's analytic footprint of the box: per image row exactly the pixels whose rays
+// clip_to_box says meet it, at axis-aligned, diagonal and oblique views, odd and even sizes.
+TEST(ShearWarp, FootprintRowsMatchTheRayBoxTestExactly) {
+    const double box_max[3] = {16 * 1.0, 8 * 1.5, 11 * 0.7};
+    const double extent = std::max({17 * 1.0, 9 * 1.5, 12 * 0.7});
+    const double diagonal = std::atan(1 / std::sqrt(2.0)) * 180 / 3.14159265358979323846;
+    int64_t pixels = 0;
+    for (int size : {64, 65}) {
+        for (double zoom : {1.0, 2.5}) {
+            for (const auto& [az, el] : std::vector<std::pair<double, double>>{{0, 0},
+                                                                               {90, 0},
+                                                                               {0, 90},
+                                                                               {180, -90},
+                                                                               {45, 0},
+                                                                               {45, diagonal},
+                                                                               {33, 21},
+                                                                               {-130, -35},
+                                                                               {200, -60}}) {
+                View view = view_at(az, el, size);
+                view.zoom = zoom;
+                const Camera camera = make_camera(view, box_max, extent);
+                const SwFootprint footprint(camera, box_max);
+                for (int py = 0; py < size; ++py) {
+                    int first, last;
+                    footprint.row(py, &first, &last);
+                    for (int px = 0; px < size; ++px) {
+                        Vec3 o, d;
+                        camera.ray(px, py, &o, &d);
+                        double t0, t1;
+                        const bool hit = clip_to_box(o, d, box_max, &t0, &t1);
+                        EXPECT_EQ(hit, px >= first && px <= last)
+                            << "view " << az << "/" << el << " size " << size << " zoom " << zoom
+                            << " pixel " << px << "," << py;
+                        pixels += hit;
+                    }
+                }
+            }
+        }
+    }
+    EXPECT_GT(pixels, 0);
+}
+
+// Nearest and linear stay deterministic and agree in coverage: every pixel the warp fills
+// with linear interpolation is filled with nearest too (same footprint, same warp).
+TEST(ShearWarp, NearestAndLinearCoverTheSamePixels) {
+    const Volume v = make_test_sphere(24);
+    TransferFunction tf;
+    tf.items = {box(0.0, 1.0, {0.5f, 0.4f, 0.3f}, 0.3)};  // every voxel visible
+    const Scene scene = prepare_scene(v, tf);
+    ShearWarpRenderer r;
+    RenderSettings s;
+    for (const View& view : {view_at(33, 21, 48), view_at(0, 0, 48), view_at(-130, -35, 48)}) {
+        s.interpolation = Interpolation::Linear;
+        const Image a = r.render(scene, view, s, nullptr);
+        s.interpolation = Interpolation::Nearest;
+        const Image b = r.render(scene, view, s, nullptr);
+        int differ = 0;
+        for (int y = 0; y < a.height; ++y)
+            for (int x = 0; x < a.width; ++x)
+                differ += (a.pixel(x, y)[3] > 0) != (b.pixel(x, y)[3] > 0);
+        EXPECT_EQ(differ, 0);
+    }
+}
+
+// Axis-aligned views put warp positions within rounding of intermediate pixel centres
+// (found by the stress suite: a weight of -1e-17 once made alpha negative). No channel may
+// go below 0 or alpha above 1, for small images, random dims and anisotropic spacing.
+TEST(ShearWarp, AxisAlignedWarpNeverGoesNegative) {
+    TransferFunction tf;
+    // Sparse: transparent intermediate pixels beside visible ones.
+    tf.items = {box(0.8, 1.0, {0.5f, 0.4f, 0.3f}, 2.0, {0.3f, 0.3f, 0.3f})};
+    RenderSettings s;
+    uint32_t seed = 12345;
+    const auto next = [&] {  // a fixed sequence in [0, 1)
+        seed = seed * 1664525u + 1013904223u;
+        return double(seed >> 8) / double(1u << 24);
+    };
+    const auto dim = [&] { return int64_t(2 + int(next() * 11)); };
+    const auto spacing = [&] { return 0.1 + 9.9 * next(); };
+    int64_t pixels = 0;
+    for (int k = 0; k < 300; ++k) {
+        Volume w = make_noise({dim(), dim(), dim()}, VoxelType::UInt8, uint64_t(k), 0, 255);
+        w.set_spacing({spacing(), spacing(), spacing()});
+        const Scene scene = prepare_scene(w, tf);
+        ShearWarpRenderer r;
+        s.interpolation = k % 2 ? Interpolation::Nearest : Interpolation::Linear;
+        for (double az : {0.0, 90.0, 180.0, 270.0}) {
+            for (double el : {-90.0, 0.0, 90.0}) {
+                for (int size = 2; size <= 7; ++size) {
+                    View view = view_at(az, el, size);
+                    view.height = 2 + (size + k) % 6;
+                    const Image img = r.render(scene, view, s, nullptr);
+                    for (size_t i = 0; i < img.rgba.size(); ++i) {
+                        ASSERT_GE(img.rgba[i], 0.0f)
+                            << az << "/" << el << " size " << size << " spacing case " << k;
+                        if (i % 4 == 3) {
+                            ASSERT_LE(img.rgba[i], 1.0f + 1e-6f);
+                            pixels += img.rgba[i] > 0;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    EXPECT_GT(pixels, 0);
 }
 
 }  // namespace

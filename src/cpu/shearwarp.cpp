@@ -1,8 +1,8 @@
 // shearwarp: the view factorisation, the front-to-back compositing of the run-length
-// encoded slices into the intermediate image, and the warp (see shearwarp.h).
+// encoded slices into the intermediate image (the warp: shearwarp_warp.cpp; see shearwarp.h).
 //
 // Index: [factor] principal axis, shears, intermediate image size, sample distance;
-// [tables] per-view materials; [composite] one intermediate scanline; [warp]; [render].
+// [tables] per-view materials; [composite] bands of intermediate scanlines; [render].
 #include "cpu/shearwarp.h"
 
 #include <tbb/blocked_range.h>
@@ -13,11 +13,13 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 
 #include "classify/optics.h"
 #include "core/error.h"
 #include "cpu/camera.h"
 #include "cpu/shearwarp_rle.h"
+#include "cpu/shearwarp_warp.h"
 
 namespace vvis {
 
@@ -28,16 +30,7 @@ double ms_since(std::chrono::steady_clock::time_point t) {
 }
 
 // ---- [factor] ----
-// Intermediate pixel (x, y) is the ray through (X, Y) = (x, y) / scale on the intermediate
-// plane; it meets slice w at u = X - tu + su * w, v = Y - tv + sv * w (voxel units).
-struct Factor {
-    int axis = 2, axis_u = 0, axis_v = 1;
-    double su = 0, sv = 0, tu = 0, tv = 0;
-    bool increasing = true;  // front-to-back order runs w = 0, 1, ...
-    double delta = 1;        // world distance between consecutive slices along a ray
-    int scale = 1;
-    int width = 0, height = 0;
-};
+using Factor = SwFactor;
 
 Factor factor_view(const Camera& camera, const Volume& volume, int scale) {
     const Spacing sp = volume.spacing();
@@ -69,35 +62,57 @@ Factor factor_view(const Camera& camera, const Volume& volume, int scale) {
 }
 
 // ---- [tables] ----
-// Per material-table cell for this view's sample distance: opacity and the material with
-// its source terms multiplied by the emission weight (1 - exp(-tau delta)) / tau, so
-// shade() of it is the premultiplied colour of the segment (optics.h).
+// Per material-table cell for this view's sample distance: opacity and the material's
+// source terms multiplied by the emission weight (1 - exp(-tau delta)) / tau, so that
+// e + d |n.l| + s P(|n.h|) (shade(), P = specular_power) is the premultiplied colour of the
+// segment (optics.h). P is tabulated per view for each glossiness in use (1024 intervals,
+// linear between them: error < 1e-4 for exponents up to 100), so a sample costs no pow.
 struct ViewMaterial {
-    Material weighted;
     float alpha = 0;
+    float e[3] = {0, 0, 0}, d[3] = {0, 0, 0}, s[3] = {0, 0, 0};
+    int spec = -1;  // specular table, -1: no specular term
     bool visible = false;
     bool lit = false;
 };
 
-std::vector<ViewMaterial> view_materials(const MaterialTable& table, const SwRelevance& relevance,
-                                         double delta) {
-    std::vector<ViewMaterial> out(size_t(table.density_bins()) * size_t(table.gradient_bins()));
+constexpr int kSpecularIntervals = 1024;
+
+struct ViewTables {
+    std::vector<ViewMaterial> materials;
+    std::vector<float> specular;  // (kSpecularIntervals + 1) per glossiness
+};
+
+ViewTables view_tables(const MaterialTable& table, const SwRelevance& relevance, double delta) {
+    ViewTables t;
+    t.materials.resize(size_t(table.density_bins()) * size_t(table.gradient_bins()));
+    std::vector<float> glossiness;
     for (int g = 0; g < table.gradient_bins(); ++g) {
         for (int d = 0; d < table.density_bins(); ++d) {
-            ViewMaterial& vm = out[size_t(g) * size_t(table.density_bins()) + size_t(d)];
+            ViewMaterial& vm = t.materials[size_t(g) * size_t(table.density_bins()) + size_t(d)];
             if (!relevance.relevant(d, g)) continue;  // transparent (or below min_opacity)
             const Material& m = table.at_bins(d, g);
             const float w = float(segment_emission_weight(m.tau, delta));
-            vm.weighted = m;
-            vm.weighted.emission = {m.emission.r * w, m.emission.g * w, m.emission.b * w};
-            vm.weighted.diffuse = {m.diffuse.r * w, m.diffuse.g * w, m.diffuse.b * w};
-            vm.weighted.specular = {m.specular.r * w, m.specular.g * w, m.specular.b * w};
+            const Rgb* terms[3] = {&m.emission, &m.diffuse, &m.specular};
+            float* out[3] = {vm.e, vm.d, vm.s};
+            for (int k = 0; k < 3; ++k)
+                out[k][0] = terms[k]->r * w, out[k][1] = terms[k]->g * w,
+                out[k][2] = terms[k]->b * w;
             vm.alpha = float(segment_alpha(m.tau, delta));
             vm.visible = true;
             vm.lit = m.needs_lighting();
+            if (!(m.specular == Rgb{})) {
+                const auto it = std::find(glossiness.begin(), glossiness.end(), m.glossiness);
+                vm.spec = int(it - glossiness.begin());
+                if (it == glossiness.end()) {
+                    glossiness.push_back(m.glossiness);
+                    for (int k = 0; k <= kSpecularIntervals; ++k)
+                        t.specular.push_back(
+                            specular_power(float(k) / kSpecularIntervals, m.glossiness));
+                }
+            }
         }
     }
-    return out;
+    return t;
 }
 
 // ---- [composite] ----
@@ -105,11 +120,14 @@ struct CompositeContext {
     const ShearWarpEncoding* encoding;
     const MaterialTable* table;
     const ViewMaterial* materials;
+    const float* specular;
     Factor factor;
     float light[3];
     float threshold;
     bool by_gradient;
 };
+
+constexpr int kBand = 16;  // intermediate scanlines composited together
 
 struct ScanlineCounts {
     int64_t samples = 0, terminated = 0;
@@ -132,162 +150,183 @@ inline int next_open(int* next, int x) {
 // pixel is opaque. density in [0, 1], g the quantised gradient (g / max * 32767).
 inline bool composite_sample(const CompositeContext& c, float density, float gx, float gy, float gz,
                              float* p) {
-    float length = 0;
-    if (c.by_gradient || c.encoding->gradients) length = std::sqrt(gx * gx + gy * gy + gz * gz);
+    const float gg = gx * gx + gy * gy + gz * gz;
     const int db = c.table->density_bin(density);
-    const int gb = c.by_gradient ? c.table->gradient_bin(length * (1.0f / 32767.0f)) : 0;
+    const int gb = c.by_gradient ? c.table->gradient_bin(std::sqrt(gg) * (1.0f / 32767.0f)) : 0;
     const ViewMaterial& vm = c.materials[size_t(gb) * size_t(c.table->density_bins()) + size_t(db)];
     if (!vm.visible) return false;
-    float n_dot_l = 0;
-    if (vm.lit && length > 0)
-        n_dot_l = std::fabs(gx * c.light[0] + gy * c.light[1] + gz * c.light[2]) / length;
-    const Rgb q = shade(vm.weighted, n_dot_l, n_dot_l);  // headlight: h = l
+    float n_dot_l = 0, spec = 0;
+    if (vm.lit && gg > 0) {
+        n_dot_l = std::fabs(gx * c.light[0] + gy * c.light[1] + gz * c.light[2]) / std::sqrt(gg);
+        if (vm.spec >= 0) {  // headlight: h = l
+            const float x = std::min(n_dot_l, 1.0f) * kSpecularIntervals;
+            const int k = std::min(int(x), kSpecularIntervals - 1);
+            const float* P = c.specular + size_t(vm.spec) * (kSpecularIntervals + 1) + k;
+            spec = P[0] + (x - float(k)) * (P[1] - P[0]);
+        }
+    }
     const float t = 1 - p[3];
-    p[0] += t * q.r;
-    p[1] += t * q.g;
-    p[2] += t * q.b;
+    p[0] += t * (vm.e[0] + vm.d[0] * n_dot_l + vm.s[0] * spec);
+    p[1] += t * (vm.e[1] + vm.d[1] * n_dot_l + vm.s[1] * spec);
+    p[2] += t * (vm.e[2] + vm.d[2] * n_dot_l + vm.s[2] * spec);
     p[3] += t * vm.alpha;
     return p[3] >= c.threshold;
 }
 
-// cover[0..1]: the pixels of the scanline whose rays meet the volume (an interval: the
-// footprint of the sheared box is convex), for the warp.
-void composite_scanline(const CompositeContext& c, int y, float* row, int* next, int* cover,
-                        ScanlineCounts* counts) {
+// Calls sample(run, x) for every open pixel x in [x_lo, x_hi] that a run of the row
+// [kb, ke) reaches: the pixels whose sample position u = x / scale + cu lies in the run's
+// cells [a - offset, a + len - offset) (offset 0 for cells, 1/2 for voxels). The walk
+// follows the open pixels (next_open) and skips runs that end before the next open pixel
+// with an integer test, so runs hidden behind opaque pixels cost almost nothing
+// (Lacroute & Levoy 1994, section 4.2: the image and the volume are traversed together).
+template <class Sample>
+inline void walk_runs(const SwSlice& slice, int kb, int ke, double offset, const Factor& f,
+                      double cu, int x_lo, int x_hi, int* next, Sample&& sample) {
+    const double eps = 1e-9, inv_scale = 1.0 / f.scale;
+    int x = next_open(next, x_lo);
+    for (int k = kb; k < ke && x <= x_hi;) {
+        const SwRun& run = slice.runs[size_t(k)];
+        const int a = run.start, len = run.length;
+        // u of pixel x beyond the run's end by more than a cell: xb < x without a ceil.
+        if (double(a + len) + 1 < x * inv_scale + cu) {
+            ++k;
+            continue;
+        }
+        const int xb = std::min(x_hi, int(std::ceil(f.scale * (a + len - offset - cu) - eps)) - 1);
+        if (xb < x) {
+            ++k;
+            continue;
+        }
+        const int xa = int(std::ceil(f.scale * (a - offset - cu) - eps));
+        if (xa > x) {
+            x = next_open(next, xa);
+            continue;
+        }
+        for (; x <= xb; x = next_open(next, x + 1)) sample(run, x);
+        ++k;
+    }
+}
+
+// A sample's (density, g[0], g[1], g[2]) as floats (GCC/Clang vector extensions: SSE).
+typedef float v4f __attribute__((vector_size(16)));
+typedef int32_t v4i __attribute__((vector_size(16)));
+typedef int16_t v4s __attribute__((vector_size(8)));
+inline v4f lanes(const SwSample& s) {
+    v4s raw;
+    std::memcpy(&raw, &s, sizeof raw);
+    v4i wide = __builtin_convertvector(raw, v4i);
+    wide &= v4i{0xffff, -1, -1, -1};  // the density is unsigned
+    return __builtin_convertvector(wide, v4f);
+}
+
+// One slice (step, in front-to-back order) of intermediate scanline y. cover[0..1]: the
+// pixels of the scanline whose rays meet the volume (an interval: the footprint of the
+// sheared box is convex), for the warp; *opaque once every pixel of the scanline is.
+// What of a slice does not depend on the scanline: its index w, the u offset cu of its
+// samples (u = x / scale + cu) and the pixels [x_lo, x_hi] whose samples lie inside
+// [0, nu - 1].
+struct SliceSpan {
+    int w = 0;
+    double cu = 0;
+    int x_lo = 0, x_hi = -1;
+};
+
+SliceSpan slice_span(const CompositeContext& c, int step) {
+    const ShearWarpEncoding& e = *c.encoding;
+    const Factor& f = c.factor;
+    const double eps = 1e-9;
+    SliceSpan s;
+    s.w = f.increasing ? step : e.nw - 1 - step;
+    s.cu = -f.tu + f.su * s.w;
+    s.x_lo = std::max(0, int(std::ceil(f.scale * (0.0 - s.cu) - eps)));
+    s.x_hi = std::min(f.width - 1, int(std::floor(f.scale * (e.nu - 1 - s.cu) + eps)));
+    return s;
+}
+
+void composite_step(const CompositeContext& c, int y, int step, const SliceSpan& span, float* row,
+                    int* next, int* cover, bool* opaque, ScanlineCounts* counts) {
     const ShearWarpEncoding& e = *c.encoding;
     const Factor& f = c.factor;
     const double inv_scale = 1.0 / f.scale;
     const double eps = 1e-9;
-    for (int x = 0; x <= f.width; ++x) next[x] = x;
-    cover[0] = f.width, cover[1] = -1;
-    bool opaque = false;
-    for (int step = 0; step < e.nw; ++step) {
-        const int w = f.increasing ? step : e.nw - 1 - step;
-        double v = y * inv_scale - f.tv + f.sv * w;
-        if (v < -eps || v > e.nv - 1 + eps) continue;
-        v = std::clamp(v, 0.0, double(e.nv - 1));
-        const double cu = -f.tu + f.su * w;
-        // Pixels whose sample lies inside [0, nu - 1].
-        const int x_lo = std::max(0, int(std::ceil(f.scale * (0.0 - cu) - eps)));
-        const int x_hi = std::min(f.width - 1, int(std::floor(f.scale * (e.nu - 1 - cu) + eps)));
-        cover[0] = std::min(cover[0], x_lo), cover[1] = std::max(cover[1], x_hi);
-        // The last slice ends the rays; an opaque scanline needs only its coverage.
-        if (step + 1 == e.nw || opaque || (opaque = next_open(next, 0) >= f.width)) continue;
-        const SwSlice& slice = e.slices[size_t(w)];
-        if (e.linear) {
-            const int v0 = std::min(int(v), e.nv - 1);
-            const float fv = v0 == e.nv - 1 ? 0.0f : float(v - v0);
-            for (int k = slice.row_begin[size_t(v0)]; k < slice.row_begin[size_t(v0) + 1]; ++k) {
-                const SwRun& run = slice.runs[size_t(k)];
-                const int a = run.start, len = run.length;
-                const int xa = std::max(x_lo, int(std::ceil(f.scale * (a - cu) - eps)));
-                const int xb = std::min(x_hi, int(std::ceil(f.scale * (a + len - cu) - eps)) - 1);
-                const SwSample* r0 = slice.data.data() + run.data;
-                const SwSample* r1 = r0 + len + 1;
-                for (int x = next_open(next, xa); x <= xb; x = next_open(next, x + 1)) {
-                    const double u = x * inv_scale + cu;
-                    const int u0 = std::clamp(int(std::floor(u)), a, a + len - 1);
-                    const float fu = std::clamp(float(u - u0), 0.0f, 1.0f);
-                    const SwSample* s0 = r0 + (u0 - a);
-                    const SwSample* s1 = r1 + (u0 - a);
-                    const float w00 = (1 - fu) * (1 - fv), w10 = fu * (1 - fv), w01 = (1 - fu) * fv,
-                                w11 = fu * fv;
-                    const auto mix = [&](auto get) {
-                        return w00 * float(get(s0[0])) + w10 * float(get(s0[1])) +
-                               w01 * float(get(s1[0])) + w11 * float(get(s1[1]));
-                    };
-                    const float density =
-                        mix([](const SwSample& s) { return s.density; }) * (1.0f / 65535.0f);
-                    float gx = 0, gy = 0, gz = 0;
-                    if (e.gradients) {
-                        gx = mix([](const SwSample& s) { return s.g[0]; });
-                        gy = mix([](const SwSample& s) { return s.g[1]; });
-                        gz = mix([](const SwSample& s) { return s.g[2]; });
-                    }
-                    ++counts->samples;
-                    if (composite_sample(c, density, gx, gy, gz, row + 4 * size_t(x))) {
-                        next[x] = x + 1;
-                        ++counts->terminated;
-                    }
-                }
+    const int w = span.w;
+    double v = y * inv_scale - f.tv + f.sv * w;
+    if (v < -eps || v > e.nv - 1 + eps) return;
+    v = std::clamp(v, 0.0, double(e.nv - 1));
+    const double cu = span.cu;
+    const int x_lo = span.x_lo, x_hi = span.x_hi;
+    cover[0] = std::min(cover[0], x_lo), cover[1] = std::max(cover[1], x_hi);
+    // The last slice ends the rays; an opaque scanline needs only its coverage.
+    if (step + 1 == e.nw || *opaque || (*opaque = next_open(next, 0) >= f.width)) return;
+    // Every pixel this slice reaches is opaque: its runs need not be walked.
+    if (x_lo > x_hi || next_open(next, x_lo) > x_hi) return;
+    const SwSlice& slice = e.slices[size_t(w)];
+    if (e.linear) {
+        const int v0 = std::min(int(v), e.nv - 1);
+        const float fv = v0 == e.nv - 1 ? 0.0f : float(v - v0);
+        const auto sample = [&](const SwRun& run, int x) {
+            const int a = run.start, len = run.length;
+            const SwSample* r0 = slice.data.data() + run.data;
+            const SwSample* r1 = r0 + len + 1;
+            const double u = x * inv_scale + cu;
+            const int u0 = std::clamp(int(std::floor(u)), a, a + len - 1);
+            const float fu = std::clamp(float(u - u0), 0.0f, 1.0f);
+            const SwSample* s0 = r0 + (u0 - a);
+            const SwSample* s1 = r1 + (u0 - a);
+            // (density, g) of the four taps as one 4-vector each.
+            const v4f m = lanes(s0[0]) * ((1 - fu) * (1 - fv)) + lanes(s0[1]) * (fu * (1 - fv)) +
+                          lanes(s1[0]) * ((1 - fu) * fv) + lanes(s1[1]) * (fu * fv);
+            const float density = m[0] * (1.0f / 65535.0f);
+            float gx = 0, gy = 0, gz = 0;
+            if (e.gradients) gx = m[1], gy = m[2], gz = m[3];
+            ++counts->samples;
+            if (composite_sample(c, density, gx, gy, gz, row + 4 * size_t(x))) {
+                next[x] = x + 1;
+                ++counts->terminated;
             }
-        } else {
-            const int vn = std::min(int(std::floor(v + 0.5)), e.nv - 1);
-            for (int k = slice.row_begin[size_t(vn)]; k < slice.row_begin[size_t(vn) + 1]; ++k) {
-                const SwRun& run = slice.runs[size_t(k)];
-                const int a = run.start, len = run.length;
-                const int xa = std::max(x_lo, int(std::ceil(f.scale * (a - 0.5 - cu) - eps)));
-                const int xb =
-                    std::min(x_hi, int(std::ceil(f.scale * (a + len - 0.5 - cu) - eps)) - 1);
-                const SwSample* r0 = slice.data.data() + run.data;
-                for (int x = next_open(next, xa); x <= xb; x = next_open(next, x + 1)) {
-                    const int un =
-                        std::clamp(int(std::floor(x * inv_scale + cu + 0.5)), a, a + len - 1);
-                    const SwSample& s = r0[un - a];
-                    ++counts->samples;
-                    if (composite_sample(c, float(s.density) * (1.0f / 65535.0f), s.g[0], s.g[1],
-                                         s.g[2], row + 4 * size_t(x))) {
-                        next[x] = x + 1;
-                        ++counts->terminated;
-                    }
-                }
+        };
+        walk_runs(slice, slice.row_begin[size_t(v0)], slice.row_begin[size_t(v0) + 1], 0.0, f, cu,
+                  x_lo, x_hi, next, sample);
+    } else {
+        const int vn = std::min(int(std::floor(v + 0.5)), e.nv - 1);
+        const auto sample = [&](const SwRun& run, int x) {
+            const int a = run.start, len = run.length;
+            const SwSample* r0 = slice.data.data() + run.data;
+            const int un = std::clamp(int(std::floor(x * inv_scale + cu + 0.5)), a, a + len - 1);
+            const SwSample& s = r0[un - a];
+            ++counts->samples;
+            if (composite_sample(c, float(s.density) * (1.0f / 65535.0f), s.g[0], s.g[1], s.g[2],
+                                 row + 4 * size_t(x))) {
+                next[x] = x + 1;
+                ++counts->terminated;
             }
-        }
+        };
+        walk_runs(slice, slice.row_begin[size_t(vn)], slice.row_begin[size_t(vn) + 1], 0.5, f, cu,
+                  x_lo, x_hi, next, sample);
     }
 }
 
-// ---- [warp] ----
-// Final pixel -> intermediate position is affine: the ray through the pixel meets the
-// intermediate plane at X = u_P - w_P su + tu (likewise Y), P the pixel's point on the
-// camera plane in voxel units.
-// A pixel whose ray misses the box of voxel centres stays empty (as in the ray casters);
-// taps outside the scanline's coverage are left out and the weights renormalised, so the
-// silhouette stays sharp instead of fading over one intermediate pixel.
-void warp(const Factor& f, const Camera& camera, const double box_max[3], const Volume& volume,
-          const std::vector<float>& inter, const std::vector<int>& cover, Image* image) {
-    const Spacing sp = volume.spacing();
-    const auto intermediate = [&](double px, double py, double* x, double* y) {
-        Vec3 o, d;
-        camera.ray(px, py, &o, &d);
-        const double p[3] = {o.x / sp.x, o.y / sp.y, o.z / sp.z};
-        *x = f.scale * (p[f.axis_u] - p[f.axis] * f.su + f.tu);
-        *y = f.scale * (p[f.axis_v] - p[f.axis] * f.sv + f.tv);
-    };
-    double x00, y00, x10, y10, x01, y01;
-    intermediate(0, 0, &x00, &y00);
-    intermediate(1, 0, &x10, &y10);
-    intermediate(0, 1, &x01, &y01);
-    const double dxx = x10 - x00, dyx = y10 - y00, dxy = x01 - x00, dyy = y01 - y00;
-    const int W = f.width, H = f.height;
-    tbb::parallel_for(tbb::blocked_range<int>(0, image->height, 8), [&](const tbb::blocked_range<
-                                                                        int>& r) {
-        for (int py = r.begin(); py != r.end(); ++py) {
-            float* out = image->pixel(0, py);
-            for (int px = 0; px < image->width; ++px, out += 4) {
-                const double x = x00 + px * dxx + py * dxy, y = y00 + px * dyx + py * dyy;
-                if (!(x > -1 && y > -1 && x < W && y < H)) continue;
-                Vec3 o, d;
-                camera.ray(px, py, &o, &d);
-                double t0, t1;
-                if (!clip_to_box(o, d, box_max, &t0, &t1)) continue;
-                const int x0 = int(std::floor(x)), y0 = int(std::floor(y));
-                const float fx = float(x - x0), fy = float(y - y0);
-                const float wt[4] = {(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy};
-                const int xs[4] = {x0, x0 + 1, x0, x0 + 1}, ys[4] = {y0, y0, y0 + 1, y0 + 1};
-                float acc[4] = {0, 0, 0, 0}, weight = 0;
-                for (int k = 0; k < 4; ++k) {
-                    if (ys[k] < 0 || ys[k] >= H || xs[k] < cover[2 * size_t(ys[k])] ||
-                        xs[k] > cover[2 * size_t(ys[k]) + 1])
-                        continue;
-                    const float* p = inter.data() + 4 * (size_t(ys[k]) * size_t(W) + size_t(xs[k]));
-                    for (int ch = 0; ch < 4; ++ch) acc[ch] += wt[k] * p[ch];
-                    weight += wt[k];
-                }
-                if (!(weight > 1e-6f)) continue;
-                for (int ch = 0; ch < 4; ++ch) out[ch] = acc[ch] / weight;
-            }
-        }
-    });
+// A band of intermediate scanlines [y0, y1), slice by slice: the slices' rows that the band
+// needs are contiguous in the encoding and the band's pixels stay in cache, while every
+// pixel still sees the same samples in the same order as on its own (so the image does not
+// depend on the banding or the thread count). next: (y1 - y0) x (width + 1) links.
+void composite_band(const CompositeContext& c, int y0, int y1, float* inter, int* next, int* cover,
+                    ScanlineCounts* counts) {
+    const int W = c.factor.width;
+    bool opaque[kBand];
+    for (int y = y0; y < y1; ++y) {
+        int* n = next + size_t(y - y0) * size_t(W + 1);
+        for (int x = 0; x <= W; ++x) n[x] = x;
+        cover[2 * size_t(y)] = W, cover[2 * size_t(y) + 1] = -1;
+        opaque[y - y0] = false;
+    }
+    for (int step = 0; step < c.encoding->nw; ++step) {
+        const SliceSpan span = slice_span(c, step);
+        for (int y = y0; y < y1; ++y)
+            composite_step(c, y, step, span, inter + 4 * size_t(y) * size_t(W),
+                           next + size_t(y - y0) * size_t(W + 1), cover + 2 * size_t(y),
+                           &opaque[y - y0], counts);
+    }
 }
 
 }  // namespace
@@ -361,7 +400,7 @@ Image ShearWarpRenderer::render(const Scene& scene, const View& view,
     const std::shared_ptr<const ShearWarpEncoding> enc = encoding(scene, f.axis, linear, &built);
     const MaterialTable& table = scene.classification->materials();
     const SwRelevance relevance(table, sp.x, options_.min_opacity);
-    const std::vector<ViewMaterial> materials = view_materials(table, relevance, f.delta);
+    const ViewTables tables = view_tables(table, relevance, f.delta);
     st.setup_ms = ms_since(start);
 
     Image image(view.width, view.height);
@@ -369,7 +408,8 @@ Image ShearWarpRenderer::render(const Scene& scene, const View& view,
     std::vector<float> inter(size_t(4) * size_t(f.width) * size_t(f.height), 0.0f);
     CompositeContext c{enc.get(),
                        &table,
-                       materials.data(),
+                       tables.materials.data(),
+                       tables.specular.data(),
                        f,
                        {0, 0, 0},
                        float(settings.termination_threshold),
@@ -382,19 +422,20 @@ Image ShearWarpRenderer::render(const Scene& scene, const View& view,
     for (int y = 0; y < f.height; ++y) cover[2 * size_t(y)] = 1;  // empty until composited
     if (dims.count() > 0 && enc->nw > 1) {
         tbb::parallel_for(
-            tbb::blocked_range<int>(0, f.height, 2), [&](const tbb::blocked_range<int>& r) {
-                std::vector<int> next(size_t(f.width) + 1);
+            tbb::blocked_range<int>(0, f.height, kBand), [&](const tbb::blocked_range<int>& r) {
+                std::vector<int> next(size_t(kBand) * (size_t(f.width) + 1));
                 ScanlineCounts counts;
-                for (int y = r.begin(); y != r.end() && !settings.cancelled(); ++y)
-                    composite_scanline(c, y, inter.data() + 4 * size_t(y) * size_t(f.width),
-                                       next.data(), cover.data() + 2 * size_t(y), &counts);
+                for (int y = r.begin(); y < r.end() && !settings.cancelled(); y += kBand)
+                    composite_band(c, y, std::min(y + kBand, r.end()), inter.data(), next.data(),
+                                   cover.data(), &counts);
                 samples += counts.samples;
                 terminated += counts.terminated;
             });
     }
     const double composite_ms = ms_since(composite_start);
     const auto warp_start = std::chrono::steady_clock::now();
-    warp(f, camera, scene.box_max, volume, inter, cover, &image);
+    const double spacing[3] = {sp.x, sp.y, sp.z};
+    sw_warp(f, camera, scene.box_max, spacing, inter, cover, &image);
     apply_brightness(image, settings.brightness);
     const double warp_ms = ms_since(warp_start);
 

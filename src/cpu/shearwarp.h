@@ -13,12 +13,20 @@
 //     for the axis the view needs, cached until the classification or volume changes.
 //  3. Composite slices front to back into the intermediate image, post-classified: the
 //     density and gradient are interpolated bilinearly inside the slice (= trilinear at
-//     the slice plane), classified through the MaterialTable and shaded with shade(), so
-//     every sample is a raycast-1 sample at sample distance delta = s_c / |d_c|
-//     (alpha = 1 - exp(-tau delta), optics.h). Opaque intermediate pixels are skipped by
-//     path-compressed links per scanline (early termination).
+//     the slice plane), classified through the MaterialTable and shaded, so every sample
+//     is a raycast-1 sample at sample distance delta = s_c / |d_c| (alpha = 1 -
+//     exp(-tau delta), optics.h). Per view, each material-table cell is turned into its
+//     opacity at delta and its source terms weighted by (1 - exp(-tau delta)) / tau, and
+//     classify's specular_power is tabulated per glossiness (shearwarp.cpp [tables]), so a
+//     sample costs lookups, one square root and one division. Opaque intermediate pixels
+//     are skipped by path-compressed links per scanline (early termination); the walk over
+//     a row's runs follows those links, so runs behind opaque pixels cost an integer test,
+//     and a slice whose pixels are all opaque is not walked at all. Scanlines are
+//     composited in bands of 16, slice by slice, so the runs a band needs are contiguous.
 //  4. Warp the intermediate image to the final image (make_camera: pixel for pixel the
-//     ray casters' view) with bilinear filtering.
+//     ray casters' view) with bilinear filtering (shearwarp_warp.h): the affine map is
+//     evaluated per pixel from the row's start and each row is clipped analytically to the
+//     footprint of the box, instead of a ray and a box clip per pixel.
 // Parallel over intermediate scanlines; each scanline is computed on its own, so the
 // image does not depend on the thread count.
 //

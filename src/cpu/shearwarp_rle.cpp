@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <type_traits>
 
 #include "classify/optics.h"
 
@@ -50,62 +51,133 @@ size_t ShearWarpEncoding::byte_count() const {
 
 namespace {
 
+// lround for |q| < 2^31 without the libm call (half away from zero).
+inline int round_away(double q) {
+    return q >= 0 ? int(q + 0.5) : -int(0.5 - q);
+}
+
 // One slice's samples on the padded (nu+1) x (nv+1) grid with their material-table bins.
 struct Plane {
     std::vector<SwSample> samples;
     std::vector<uint16_t> density_bin, gradient_bin;
+    std::vector<uint8_t> keep;  // scratch of encode_slice
+    // Where the TF ignores the gradient length, gradients are quantised only for the
+    // samples that end up in runs (lazy), not for every voxel of the slice.
+    bool lazy = false;
+    const float3* gradient = nullptr;
+    double inv_gmax = 0;  // 32767 / max gradient length
+    size_t base = 0, su = 0, sv = 0;
+    int nu = 0, nv = 0;
+    void quantise(int v, int u, SwSample* s) const {
+        const size_t idx =
+            base + size_t(std::min(v, nv - 1)) * sv + size_t(std::min(u, nu - 1)) * su;
+        const float3& g = gradient[idx];
+        const double q[3] = {g.x * inv_gmax, g.y * inv_gmax, g.z * inv_gmax};
+        for (int a = 0; a < 3; ++a)
+            s->g[a] = int16_t(round_away(std::clamp(q[a], -32767.0, 32767.0)));
+    }
+};
+
+// Per stored value of 8- and 16-bit data: the quantised density and its density bin, so
+// each voxel costs one lookup (the same values as computing them per voxel).
+struct DensityLut {
+    std::vector<uint16_t> density, bin;
 };
 
 template <class T>
+size_t lut_key(T value) {
+    if constexpr (std::is_integral_v<T>)
+        return size_t(std::make_unsigned_t<T>(value));
+    else
+        return 0;
+}
+
+template <class T>
+DensityLut density_lut(const Volume& volume, const MaterialTable& table) {
+    DensityLut lut;
+    if constexpr (std::is_integral_v<T> && sizeof(T) <= 2) {
+        const size_t n = size_t(1) << (8 * sizeof(T));
+        lut.density.resize(n);
+        lut.bin.resize(n);
+        const double scale = volume.density_scale(), offset = volume.density_offset();
+        for (size_t k = 0; k < n; ++k) {
+            const T value = T(std::is_signed_v<T> ? int64_t(k) - int64_t(n / 2) : int64_t(k));
+            const size_t at = size_t(std::make_unsigned_t<T>(value));
+            const double density = density_of(value, scale, offset);
+            lut.density[at] = uint16_t(std::lround(density * 65535.0));
+            lut.bin[at] = uint16_t(table.density_bin(float(lut.density[at]) * (1.0f / 65535.0f)));
+        }
+    }
+    return lut;
+}
+
+template <class T>
 void gather_plane(const Volume& volume, const GradientField* gradients, const MaterialTable& table,
-                  const ShearWarpEncoding& e, const T* voxels, int64_t w, Plane* plane) {
+                  const DensityLut& lut, const ShearWarpEncoding& e, const T* voxels, int64_t w,
+                  Plane* plane) {
     const Dims d = volume.dims();
     const int64_t stride[3] = {1, d.x, d.x * d.y};
     const double scale = volume.density_scale(), offset = volume.density_offset();
     const double inv_gmax =
-        gradients && gradients->max_length > 0 ? 1.0 / gradients->max_length : 0.0;
+        gradients && gradients->max_length > 0 ? 32767.0 / gradients->max_length : 0.0;
+    const bool by_gradient = table.gradient_bins() > 1;
     const size_t row = size_t(e.nu + 1);
     plane->samples.resize(row * size_t(e.nv + 1));
     plane->density_bin.resize(plane->samples.size());
     plane->gradient_bin.resize(plane->samples.size());
+    plane->lazy = e.gradients && !by_gradient;
+    if (e.gradients) {
+        plane->gradient = gradients->gradient.data();
+        plane->inv_gmax = inv_gmax;
+        plane->base = size_t(w * stride[e.axis]);
+        plane->su = size_t(stride[e.axis_u]), plane->sv = size_t(stride[e.axis_v]);
+        plane->nu = e.nu, plane->nv = e.nv;
+    }
     for (int64_t v = 0; v <= e.nv; ++v) {
         const int64_t vc = std::min<int64_t>(v, e.nv - 1);
+        const size_t base = size_t(w * stride[e.axis] + vc * stride[e.axis_v]);
+        const size_t su = size_t(stride[e.axis_u]);
         for (int64_t u = 0; u <= e.nu; ++u) {
-            const int64_t uc = std::min<int64_t>(u, e.nu - 1);
-            const size_t idx =
-                size_t(w * stride[e.axis] + uc * stride[e.axis_u] + vc * stride[e.axis_v]);
+            const size_t idx = base + size_t(std::min<int64_t>(u, e.nu - 1)) * su;
             const size_t at = size_t(v) * row + size_t(u);
             SwSample& s = plane->samples[at];
-            const double density = density_of(voxels[idx], scale, offset);
-            s.density = uint16_t(std::lround(density * 65535.0));
+            if (!lut.density.empty()) {
+                const size_t key = lut_key(voxels[idx]);
+                s.density = lut.density[key];
+                plane->density_bin[at] = lut.bin[key];
+            } else {
+                const double density = density_of(voxels[idx], scale, offset);
+                s.density = uint16_t(round_away(density * 65535.0));
+                plane->density_bin[at] =
+                    uint16_t(table.density_bin(float(s.density) * (1.0f / 65535.0f)));
+            }
             s.g[0] = s.g[1] = s.g[2] = 0;
             float length = 0;
-            if (e.gradients) {
-                const float3& g = gradients->gradient[idx];
-                const double q[3] = {g.x * inv_gmax * 32767.0, g.y * inv_gmax * 32767.0,
-                                     g.z * inv_gmax * 32767.0};
-                for (int a = 0; a < 3; ++a)
-                    s.g[a] = int16_t(std::lround(std::clamp(q[a], -32767.0, 32767.0)));
+            if (e.gradients && by_gradient) {
+                plane->quantise(int(v), int(u), &s);
                 const float gx = s.g[0], gy = s.g[1], gz = s.g[2];
                 length = std::sqrt(gx * gx + gy * gy + gz * gz) * (1.0f / 32767.0f);
             }
-            plane->density_bin[at] =
-                uint16_t(table.density_bin(float(s.density) * (1.0f / 65535.0f)));
-            plane->gradient_bin[at] = uint16_t(table.gradient_bin(length));
+            plane->gradient_bin[at] = uint16_t(by_gradient ? table.gradient_bin(length) : 0);
         }
     }
 }
 
+// Two passes: the kept cells (or voxels) of every row, then runs and samples into storage
+// of exactly the right size (no reallocation while the slice grows).
 void encode_slice(const ShearWarpEncoding& e, const SwRelevance& relevance, bool by_gradient,
-                  const Plane& p, SwSlice* slice) {
+                  Plane& p, SwSlice* slice) {
     const size_t row = size_t(e.nu + 1);
     // linear: cell rows 0..nv-1 and cells 0..nu-1 (the last ones reach into the padding,
     // used only where the sample sits exactly on the border voxel).
     const int rows = e.nv, cols = e.nu;
     slice->row_begin.assign(size_t(rows) + 1, 0);
-    std::vector<uint8_t> keep(static_cast<size_t>(cols), 0);
+    // keep: cols + 1 per row, a 0 sentinel at the end of each.
+    p.keep.assign(size_t(rows) * size_t(cols + 1), 0);
+    size_t runs = 0, samples = 0;
     for (int v = 0; v < rows; ++v) {
         const size_t r0 = size_t(v) * row, r1 = r0 + row;
+        uint8_t* keep = p.keep.data() + size_t(v) * size_t(cols + 1);
         for (int u = 0; u < cols; ++u) {
             if (e.linear) {
                 const size_t c[4] = {r0 + size_t(u), r0 + size_t(u) + 1, r1 + size_t(u),
@@ -117,20 +189,31 @@ void encode_slice(const ShearWarpEncoding& e, const SwRelevance& relevance, bool
                     g1 = std::max<int>(g1, p.gradient_bin[c[k]]);
                 }
                 // The interpolated gradient can be shorter than every corner's: bins from 0.
-                keep[size_t(u)] = relevance.any(d0, d1, 0, by_gradient ? g1 : 0);
+                keep[u] = relevance.any(d0, d1, 0, by_gradient ? g1 : 0);
             } else {
                 const size_t c = r0 + size_t(u);
-                keep[size_t(u)] =
-                    relevance.relevant(p.density_bin[c], by_gradient ? p.gradient_bin[c] : 0);
+                keep[u] = relevance.relevant(p.density_bin[c], by_gradient ? p.gradient_bin[c] : 0);
+            }
+            if (keep[u]) {
+                samples += e.linear ? 2 : 1;
+                if (u == 0 || !keep[u - 1]) runs += 1, samples += e.linear ? 2 : 0;
             }
         }
+    }
+    slice->runs.clear();
+    slice->runs.reserve(runs);
+    slice->data.clear();
+    slice->data.reserve(samples);
+    for (int v = 0; v < rows; ++v) {
+        const size_t r0 = size_t(v) * row, r1 = r0 + row;
+        const uint8_t* keep = p.keep.data() + size_t(v) * size_t(cols + 1);
         for (int u = 0; u < cols;) {
-            if (!keep[size_t(u)]) {
+            if (!keep[u]) {
                 ++u;
                 continue;
             }
             int end = u;
-            while (end < cols && keep[size_t(end)]) ++end;
+            while (keep[end]) ++end;  // the sentinel ends the row
             SwRun run;
             run.start = u;
             run.length = end - u;
@@ -143,6 +226,12 @@ void encode_slice(const ShearWarpEncoding& e, const SwRelevance& relevance, bool
             } else {
                 slice->data.insert(slice->data.end(), p.samples.begin() + int64_t(r0) + u,
                                    p.samples.begin() + int64_t(r0) + end);
+            }
+            if (p.lazy) {
+                SwSample* out = slice->data.data() + run.data;
+                const int n = e.linear ? end + 1 - u : end - u;
+                for (int r = 0; r < (e.linear ? 2 : 1); ++r)
+                    for (int k = 0; k < n; ++k) p.quantise(v + r, u + k, out++);
             }
             slice->runs.push_back(run);
             u = end;
@@ -172,11 +261,13 @@ ShearWarpEncoding build_shearwarp_encoding(const Scene& scene, int axis, bool li
     const bool by_gradient = table.gradient_bins() > 1;
     std::atomic<int64_t> encoded{0};
     visit_voxels(volume, [&](const auto* voxels) {
+        using T = std::remove_cv_t<std::remove_pointer_t<decltype(voxels)>>;
+        const DensityLut lut = density_lut<T>(volume, table);
         tbb::parallel_for(tbb::blocked_range<int>(0, e.nw), [&](const tbb::blocked_range<int>& r) {
             Plane plane;
             int64_t count = 0;
             for (int w = r.begin(); w != r.end(); ++w) {
-                gather_plane(volume, scene.gradients.get(), table, e, voxels, w, &plane);
+                gather_plane(volume, scene.gradients.get(), table, lut, e, voxels, w, &plane);
                 SwSlice& slice = e.slices[size_t(w)];
                 encode_slice(e, relevance, by_gradient, plane, &slice);
                 slice.runs.shrink_to_fit();

@@ -68,7 +68,9 @@ struct ShearWarpEncoding {
 };
 
 // Builds the encoding for one axis (parallel over slices; the result does not depend on
-// the thread count).
+// the thread count). 8- and 16-bit data go through a per-value table of quantised density
+// and density bin; where the TF ignores the gradient length, gradients are quantised only
+// for the samples stored in runs; each slice's storage is counted first and allocated once.
 ShearWarpEncoding build_shearwarp_encoding(const Scene& scene, int axis, bool linear,
                                            double min_opacity);
 

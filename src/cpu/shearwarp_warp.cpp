@@ -1,0 +1,168 @@
+// The shear-warp renderer's warp (shearwarp_warp.h). The map from final pixels to the
+// intermediate image is affine for an orthographic view (Lacroute & Levoy 1994, section
+// 3): it is evaluated per pixel from the row's start, each row clipped analytically to the
+// footprint of the volume's box, instead of a ray and a box clip per pixel.
+#include "cpu/shearwarp_warp.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+namespace vvis {
+
+namespace {
+constexpr double kMargin = 1e-4;  // pixels: closer than this to the hull's edge -> exact test
+
+// An RGBA pixel as one SSE vector (GCC/Clang vector extensions).
+typedef float v4f __attribute__((vector_size(16)));
+inline v4f load(const float* p) {
+    v4f v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+}
+}  // namespace
+
+SwFootprint::SwFootprint(const Camera& camera, const double box_max[3])
+    : camera_(&camera), box_max_(box_max) {
+    Vec3 o00, o10, o01, d;
+    camera.ray(0, 0, &o00, &d);
+    camera.ray(1, 0, &o10, &d);
+    camera.ray(0, 1, &o01, &d);
+    // Pixel -> ray origin is affine with orthogonal steps a (along a row) and b (down).
+    const Vec3 a = o10 - o00, b = o01 - o00;
+    const double aa = a.dot(a), bb = b.dot(b);
+    for (int k = 0; k < 8; ++k) {
+        const Vec3 c{k & 1 ? box_max[0] : 0.0, k & 2 ? box_max[1] : 0.0, k & 4 ? box_max[2] : 0.0};
+        cx_[k] = (c - o00).dot(a) / aa;
+        cy_[k] = (c - o00).dot(b) / bb;
+    }
+}
+
+bool SwFootprint::hits(int px, int py) const {
+    Vec3 o, d;
+    camera_->ray(px, py, &o, &d);
+    double t0, t1;
+    return clip_to_box(o, d, box_max_, &t0, &t1);
+}
+
+// The line meets the hull of the corners in the hull of its meetings with the segments
+// between any two corners.
+bool SwFootprint::interval(double y, double* lo, double* hi) const {
+    double l = std::numeric_limits<double>::infinity(), h = -l;
+    for (int i = 0; i < 8; ++i) {
+        for (int j = i + 1; j < 8; ++j) {
+            const double yi = cy_[i], yj = cy_[j];
+            if ((yi - y) * (yj - y) > 0) continue;
+            if (yi == yj) {
+                l = std::min({l, cx_[i], cx_[j]}), h = std::max({h, cx_[i], cx_[j]});
+                continue;
+            }
+            const double x = cx_[i] + (y - yi) / (yj - yi) * (cx_[j] - cx_[i]);
+            l = std::min(l, x), h = std::max(h, x);
+        }
+    }
+    *lo = l, *hi = h;
+    return l <= h;
+}
+
+void SwFootprint::row(int py, int* first, int* last) const {
+    // Candidates: the union of the intervals a hair above and below; sure: their
+    // intersection shrunk by the margin. Candidates that are not sure get the exact test.
+    double cand_lo = std::numeric_limits<double>::infinity(), cand_hi = -cand_lo;
+    double sure_lo = -cand_lo, sure_hi = cand_lo;
+    for (double dy : {-kMargin, 0.0, kMargin}) {
+        double lo, hi;
+        if (!interval(py + dy, &lo, &hi)) {
+            sure_lo = 1, sure_hi = 0;  // empty
+            continue;
+        }
+        cand_lo = std::min(cand_lo, lo), cand_hi = std::max(cand_hi, hi);
+        sure_lo = std::max(sure_lo, lo + kMargin), sure_hi = std::min(sure_hi, hi - kMargin);
+    }
+    *first = 1, *last = 0;
+    if (!(cand_lo <= cand_hi)) return;
+    const double w = camera_->width;
+    int a = int(std::max(0.0, std::ceil(cand_lo - kMargin)));
+    int b = int(std::min(w - 1, std::floor(cand_hi + kMargin)));
+    const auto sure = [&](int px) { return px >= sure_lo && px <= sure_hi; };
+    while (a <= b && !sure(a) && !hits(a, py)) ++a;
+    while (b >= a && !sure(b) && !hits(b, py)) --b;
+    *first = a, *last = b;
+}
+
+void sw_warp(const SwFactor& f, const Camera& camera, const double box_max[3],
+             const double spacing[3], const std::vector<float>& inter,
+             const std::vector<int>& cover, Image* image) {
+    // Final pixel -> intermediate position: the ray through the pixel meets the
+    // intermediate plane at X = u_P - w_P su + tu (likewise Y), P the pixel's point on the
+    // camera plane in voxel units.
+    const auto intermediate = [&](double px, double py, double* x, double* y) {
+        Vec3 o, d;
+        camera.ray(px, py, &o, &d);
+        const double p[3] = {o.x / spacing[0], o.y / spacing[1], o.z / spacing[2]};
+        *x = f.scale * (p[f.axis_u] - p[f.axis] * f.su + f.tu);
+        *y = f.scale * (p[f.axis_v] - p[f.axis] * f.sv + f.tv);
+    };
+    double x00, y00, x10, y10, x01, y01;
+    intermediate(0, 0, &x00, &y00);
+    intermediate(1, 0, &x10, &y10);
+    intermediate(0, 1, &x01, &y01);
+    const double dxx = x10 - x00, dyx = y10 - y00, dxy = x01 - x00, dyy = y01 - y00;
+    const int W = f.width, H = f.height;
+    // Rows y and y + 1 both covered on [both_lo[y], both_hi[y]]: the four taps of a pixel
+    // there need no coverage test and no renormalisation.
+    std::vector<int> both_lo(size_t(std::max(H, 1)), 1), both_hi(size_t(std::max(H, 1)), 0);
+    for (int y = 0; y + 1 < H; ++y) {
+        both_lo[size_t(y)] = std::max(cover[2 * size_t(y)], cover[2 * size_t(y + 1)]);
+        both_hi[size_t(y)] = std::min(cover[2 * size_t(y) + 1], cover[2 * size_t(y + 1) + 1]) - 1;
+    }
+    const SwFootprint footprint(camera, box_max);
+    const float* in = inter.data();
+    tbb::parallel_for(tbb::blocked_range<int>(0, image->height, 8), [&](const tbb::blocked_range<
+                                                                        int>& r) {
+        for (int py = r.begin(); py != r.end(); ++py) {
+            int first, last;
+            footprint.row(py, &first, &last);
+            const double bx = x00 + py * dxy, by = y00 + py * dyy;
+            float* out = image->pixel(0, py);
+            for (int px = first; px <= last; ++px) {
+                const double x = bx + px * dxx, y = by + px * dyx;
+                if (!(x > -1 && y > -1 && x < W && y < H)) continue;
+                // std::floor, not int(x + 1) - 1: that rounds x in (-1e-16, 0) up to 0 and
+                // gives a negative weight.
+                const int x0 = int(std::floor(x)), y0 = int(std::floor(y));
+                const float fx = float(x - x0), fy = float(y - y0);
+                float* o = out + 4 * size_t(px);
+                if (y0 >= 0 && y0 + 1 < H && x0 >= both_lo[size_t(y0)] &&
+                    x0 <= both_hi[size_t(y0)]) {
+                    const float* p0 = in + 4 * (size_t(y0) * size_t(W) + size_t(x0));
+                    const float* p1 = p0 + 4 * size_t(W);
+                    const v4f r = load(p0) * ((1 - fx) * (1 - fy)) +
+                                  load(p0 + 4) * (fx * (1 - fy)) + load(p1) * ((1 - fx) * fy) +
+                                  load(p1 + 4) * (fx * fy);
+                    std::memcpy(o, &r, sizeof r);
+                    continue;
+                }
+                const float wt[4] = {(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy};
+                const int xs[4] = {x0, x0 + 1, x0, x0 + 1}, ys[4] = {y0, y0, y0 + 1, y0 + 1};
+                float acc[4] = {0, 0, 0, 0}, weight = 0;
+                for (int k = 0; k < 4; ++k) {
+                    if (ys[k] < 0 || ys[k] >= H || xs[k] < cover[2 * size_t(ys[k])] ||
+                        xs[k] > cover[2 * size_t(ys[k]) + 1])
+                        continue;
+                    const float* p = in + 4 * (size_t(ys[k]) * size_t(W) + size_t(xs[k]));
+                    for (int ch = 0; ch < 4; ++ch) acc[ch] += wt[k] * p[ch];
+                    weight += wt[k];
+                }
+                if (!(weight > 1e-6f)) continue;
+                for (int ch = 0; ch < 4; ++ch) o[ch] = acc[ch] / weight;
+            }
+        }
+    });
+}
+
+}  // namespace vvis
