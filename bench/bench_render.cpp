@@ -38,18 +38,6 @@ namespace {
 
 const char* kRampTf = bench::marschner_lobb_ramp_tf();
 
-// Splits "a,b,c" into its parts.
-std::vector<std::string> split_list(const std::string& s) {
-    std::vector<std::string> parts;
-    size_t begin = 0;
-    while (begin <= s.size()) {
-        const size_t end = std::min(s.find(',', begin), s.size());
-        if (end > begin) parts.push_back(s.substr(begin, end - begin));
-        begin = end + 1;
-    }
-    return parts;
-}
-
 struct Case {
     std::string name;
     const Scene* scene;
@@ -67,13 +55,13 @@ int main(int argc, char** argv) {
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (i + 1 < argc && a == "--renderers") {
-            renderers = split_list(argv[++i]);
+            renderers = bench::split_list(argv[++i]);
         } else if (i + 1 < argc && a == "--steps") {
             steps.clear();
-            for (const std::string& t : split_list(argv[++i]))
+            for (const std::string& t : bench::split_list(argv[++i]))
                 steps.push_back(std::atof(t.c_str()));
         } else if (i + 1 < argc && a == "--cases") {
-            const std::vector<std::string> names = split_list(argv[++i]);
+            const std::vector<std::string> names = bench::split_list(argv[++i]);
             with_ml = std::find(names.begin(), names.end(), "ml") != names.end();
             with_sample = std::find(names.begin(), names.end(), "sample") != names.end();
         } else {

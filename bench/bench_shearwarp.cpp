@@ -48,17 +48,6 @@ namespace {
 
 const char* kRampTf = bench::marschner_lobb_ramp_tf();
 
-std::vector<std::string> split_list(const std::string& s) {
-    std::vector<std::string> parts;
-    size_t begin = 0;
-    while (begin <= s.size()) {
-        const size_t end = std::min(s.find(',', begin), s.size());
-        if (end > begin) parts.push_back(s.substr(begin, end - begin));
-        begin = end + 1;
-    }
-    return parts;
-}
-
 double median(std::vector<double> v) {
     std::sort(v.begin(), v.end());
     return v.empty() ? 0.0 : v[v.size() / 2];
@@ -87,7 +76,7 @@ int main(int argc, char** argv) {
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (i + 1 < argc && a == "--cases")
-            case_names = split_list(argv[++i]);
+            case_names = bench::split_list(argv[++i]);
         else
             rest.push_back(argv[i]);
     }

@@ -29,6 +29,18 @@ inline double median_ms(int runs, const std::function<void()>& work) {
     return n % 2 ? ms[n / 2] : 0.5 * (ms[n / 2 - 1] + ms[n / 2]);
 }
 
+// Splits "a,b,c" into its non-empty parts.
+inline std::vector<std::string> split_list(const std::string& s) {
+    std::vector<std::string> parts;
+    size_t begin = 0;
+    while (begin <= s.size()) {
+        const size_t end = std::min(s.find(',', begin), s.size());
+        if (end > begin) parts.push_back(s.substr(begin, end - begin));
+        begin = end + 1;
+    }
+    return parts;
+}
+
 // The TF of the Marschner-Lobb speed and accuracy targets (classify/tf_presets.h, shared
 // with `vvis bench --quick|--full`).
 inline const char* marschner_lobb_ramp_tf() {
