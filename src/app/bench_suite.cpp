@@ -207,10 +207,11 @@ void run_suite(const SuiteOptions& options) {
     for (const Row& r : rows) csv += csv_line(r);
     const std::string md_path = io::join_path(options.out, "suite.md");
     const std::string csv_path = io::join_path(options.out, "suite.csv");
-    io::write_file_atomic(md_path,
-                          [&](std::FILE* f) { io::write_bytes(f, md.data(), md.size(), md_path); });
-    io::write_file_atomic(
-        csv_path, [&](std::FILE* f) { io::write_bytes(f, csv.data(), csv.size(), csv_path); });
+    // The table and its CSV belong together: both are written and synced before either
+    // replaces an earlier run's file.
+    io::write_files_atomic(
+        {{md_path, [&](std::FILE* f) { io::write_bytes(f, md.data(), md.size(), md_path); }},
+         {csv_path, [&](std::FILE* f) { io::write_bytes(f, csv.data(), csv.size(), csv_path); }}});
     std::fprintf(stderr, "bench suite: done in %s; wrote %s and %s\n",
                  duration_text(info.total_s).c_str(), csv_path.c_str(), md_path.c_str());
     std::printf("%s", summary.c_str());

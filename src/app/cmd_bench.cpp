@@ -172,10 +172,11 @@ void run(const BenchOptions& o) {
     }
     const std::string md_path = io::join_path(o.out, "renderers.md");
     const std::string csv_path = io::join_path(o.out, "renderers.csv");
-    io::write_file_atomic(md_path,
-                          [&](std::FILE* f) { io::write_bytes(f, md.data(), md.size(), md_path); });
-    io::write_file_atomic(
-        csv_path, [&](std::FILE* f) { io::write_bytes(f, csv.data(), csv.size(), csv_path); });
+    // The table and its CSV belong together: both are written and synced before either
+    // replaces an earlier run's file.
+    io::write_files_atomic(
+        {{md_path, [&](std::FILE* f) { io::write_bytes(f, md.data(), md.size(), md_path); }},
+         {csv_path, [&](std::FILE* f) { io::write_bytes(f, csv.data(), csv.size(), csv_path); }}});
     std::printf("%s %dx%d, step %g, %d threads:\n\n%s\n", v.source.c_str(), width, height, o.step,
                 ref_stats.threads, md.c_str());
 }
