@@ -2,7 +2,8 @@
 // with VolPack (Lacroute's shear-warp library) as a peer in the same run.
 //
 //   build/bench_shearwarp [--size N] [--views V] [--runs R] [--out DIR] [--sample FILE]
-//                         [--cases ml,sphere,sample]
+//                         [--cases ml,sphere,sample] [--interp linear,nearest]
+//                         [--scales 1,2,3] [--threads 1,2] [--no-reference] [--no-volpack]
 //
 // Cases: Marschner-Lobb 128^3 and the 256^3 test sphere (uint8) with the ML ramp TF of
 // bench_render (lit, headlight), PSNR against `reference --analytic ml|sphere`; the bundled
@@ -18,9 +19,12 @@
 // vpShadeTable + render), single-threaded; RGB, grey where the TF is grey, and minimum
 // voxel opacity 0.05. Prints one markdown table and, per case, issue 5's targets. With
 // --out DIR, writes the first view of the reference, shearwarp and VolPack as PNGs there.
+// --interp, --scales, --threads choose the vvis rows; --no-reference skips the reference
+// renders (PSNR "-": for profiling and quick timings), --no-volpack the peer.
 #include <tbb/global_control.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -62,9 +66,11 @@ struct Row {
 };
 
 void print_row(const std::string& name, const Row& r) {
-    std::printf("| %s | %s | %s | %s | %d | %.1f | %.1f | %.2f | %.2f | %.1f %% |\n", name.c_str(),
+    char psnr_text[32] = "-";
+    if (!std::isnan(r.psnr)) std::snprintf(psnr_text, sizeof psnr_text, "%.2f", r.psnr);
+    std::printf("| %s | %s | %s | %s | %d | %.1f | %.1f | %.2f | %s | %.1f %% |\n", name.c_str(),
                 r.renderer.c_str(), r.interp.c_str(), r.scale.c_str(), r.threads, r.setup_ms,
-                r.setup_all_ms, r.frame_ms, r.psnr, 100.0 * r.processed);
+                r.setup_all_ms, r.frame_ms, psnr_text, 100.0 * r.processed);
     std::fflush(stdout);
 }
 
@@ -72,17 +78,51 @@ void print_row(const std::string& name, const Row& r) {
 
 int main(int argc, char** argv) {
     std::vector<std::string> case_names = {"ml", "sphere", "sample"};
+    std::vector<Interpolation> interps = {Interpolation::Linear, Interpolation::Nearest};
+    std::vector<int> scales = {1, 2, 3}, thread_counts = {1, 2};
+    bool with_reference = true, with_volpack = true, lists_ok = true;
+    const auto int_list = [&](const char* text) {
+        std::vector<int> out;
+        for (const std::string& item : bench::split_list(text)) {
+            const int n = std::atoi(item.c_str());
+            if (n < 1 || n > 8) lists_ok = false;
+            out.push_back(n);
+        }
+        return out;
+    };
     std::vector<char*> rest = {argv[0]};
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
-        if (i + 1 < argc && a == "--cases")
+        if (i + 1 < argc && a == "--cases") {
             case_names = bench::split_list(argv[++i]);
-        else
+        } else if (i + 1 < argc && a == "--interp") {
+            interps.clear();
+            for (const std::string& item : bench::split_list(argv[++i])) {
+                if (item == "linear")
+                    interps.push_back(Interpolation::Linear);
+                else if (item == "nearest")
+                    interps.push_back(Interpolation::Nearest);
+                else
+                    lists_ok = false;
+            }
+        } else if (i + 1 < argc && a == "--scales") {
+            scales = int_list(argv[++i]);
+        } else if (i + 1 < argc && a == "--threads") {
+            thread_counts = int_list(argv[++i]);
+        } else if (a == "--no-reference") {
+            with_reference = false;
+        } else if (a == "--no-volpack") {
+            with_volpack = false;
+        } else {
             rest.push_back(argv[i]);
+        }
     }
     bench::RenderBenchOptions opts;
-    if (!bench::parse_render_bench_options(int(rest.size()), rest.data(), true, &opts)) {
-        std::fprintf(stderr, "  [--cases ml,sphere,sample]\n");
+    if (!lists_ok || interps.empty() || scales.empty() || thread_counts.empty() ||
+        !bench::parse_render_bench_options(int(rest.size()), rest.data(), true, &opts)) {
+        std::fprintf(stderr,
+                     "  [--cases ml,sphere,sample] [--interp linear,nearest] [--scales 1,2,3]\n"
+                     "  [--threads 1,2] [--no-reference] [--no-volpack]\n");
         return 2;
     }
     const int size = opts.size, views = opts.views, runs = opts.runs;
@@ -128,6 +168,7 @@ int main(int argc, char** argv) {
         k.scene =
             prepare_scene(k.volume, k.key != "sample" ? parse_transfer_function(kRampTf, "ramp")
                                                       : automatic_transfer_function(k.volume));
+        if (!with_reference) continue;
         RenderSettings s;
         s.analytic = k.key == "sample" ? "" : k.key;
         std::fprintf(stderr, "bench_shearwarp: reference for %s ...\n", k.name.c_str());
@@ -152,12 +193,12 @@ int main(int argc, char** argv) {
             double min_opacity;
         };
         std::vector<Config> configs;
-        for (Interpolation interp : {Interpolation::Linear, Interpolation::Nearest})
-            for (int scale : {1, 2, 3}) configs.push_back({interp, scale, 0.0});
-        configs.push_back({Interpolation::Linear, 1, 0.05});
-        configs.push_back({Interpolation::Nearest, 1, 0.05});
+        for (Interpolation interp : interps)
+            for (int scale : scales) configs.push_back({interp, scale, 0.0});
+        if (std::find(scales.begin(), scales.end(), 1) != scales.end())
+            for (Interpolation interp : interps) configs.push_back({interp, 1, 0.05});
         for (const Config& cfg : configs) {
-            for (int threads : {1, 2}) {
+            for (int threads : thread_counts) {
                 tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
                                           size_t(threads));
                 RenderSettings s;
@@ -172,7 +213,7 @@ int main(int argc, char** argv) {
                 row.scale = std::to_string(cfg.scale);
                 row.threads = threads;
                 row.setup_ms = r.last_frame().rle_build_ms;
-                row.psnr = psnr(first, c.reference);
+                row.psnr = with_reference ? psnr(first, c.reference) : NAN;
                 if (!out.empty() && threads == 1 && cfg.scale == 1 && cfg.min_opacity == 0)
                     write_image(first,
                                 io::join_path(out, c.key + "-shearwarp-" + row.interp + ".png"));
@@ -229,69 +270,71 @@ int main(int argc, char** argv) {
         }
 #ifdef VVIS_HAVE_VOLPACK
         // ---- VolPack ----
-        try {
-            bench::VolPackPeer peer(c.scene, {});
-            if (!peer.warning().empty()) notes.push_back(c.name + ": VolPack: " + peer.warning());
-            struct VpConfig {
-                int channels;
-                double min_opacity;
-            };
-            std::vector<VpConfig> vp_configs = {{3, 0.0}};
-            if (peer.grey_ok()) vp_configs.push_back({1, 0.0});
-            vp_configs.push_back({3, 0.05});
-            double classified_at = -1, setup = 0;
-            for (const VpConfig& cfg : vp_configs) {
-                if (cfg.min_opacity != classified_at) {
-                    peer.set_min_voxel_opacity(cfg.min_opacity);
-                    setup = peer.classify();
-                    classified_at = cfg.min_opacity;
-                }
-                Row row;
-                row.volpack = true;
-                row.renderer = std::string("volpack ") + (cfg.channels == 3 ? "rgb" : "grey") +
-                               (cfg.min_opacity > 0 ? " min-opacity 0.05" : "") + " (" +
-                               std::to_string(peer.materials(cfg.channels)) + " material" +
-                               (peer.materials(cfg.channels) > 1 ? "s" : "") + ")";
-                row.interp = "pre-classified bilinear";
-                row.scale = "1";
-                row.threads = 1;
-                row.setup_ms = row.setup_all_ms = setup;
-                bench::VolPackFrame f;
-                const Image first = peer.render(view_at(0), cfg.channels, &f);
-                row.psnr = psnr(first, c.reference);
-                if (!out.empty())
-                    write_image(
-                        first, io::join_path(
-                                   out, c.key + "-volpack-" + (cfg.channels == 3 ? "rgb" : "grey") +
-                                            (cfg.min_opacity > 0 ? "-min" : "") + ".png"));
-                for (int k = 0; k < views; ++k) peer.render(view_at(k), cfg.channels, &f);
-                std::vector<double> per_run, shade;
-                for (int run = 0; run < runs; ++run) {
-                    double ms = 0, shade_ms = 0;
-                    for (int k = 0; k < views; ++k) {
-                        peer.render(view_at(k), cfg.channels, &f);
-                        ms += f.total_ms();
-                        shade_ms += f.shade_ms;
+        if (with_volpack) try {
+                bench::VolPackPeer peer(c.scene, {});
+                if (!peer.warning().empty())
+                    notes.push_back(c.name + ": VolPack: " + peer.warning());
+                struct VpConfig {
+                    int channels;
+                    double min_opacity;
+                };
+                std::vector<VpConfig> vp_configs = {{3, 0.0}};
+                if (peer.grey_ok()) vp_configs.push_back({1, 0.0});
+                vp_configs.push_back({3, 0.05});
+                double classified_at = -1, setup = 0;
+                for (const VpConfig& cfg : vp_configs) {
+                    if (cfg.min_opacity != classified_at) {
+                        peer.set_min_voxel_opacity(cfg.min_opacity);
+                        setup = peer.classify();
+                        classified_at = cfg.min_opacity;
                     }
-                    per_run.push_back(ms / views);
-                    shade.push_back(shade_ms / views);
+                    Row row;
+                    row.volpack = true;
+                    row.renderer = std::string("volpack ") + (cfg.channels == 3 ? "rgb" : "grey") +
+                                   (cfg.min_opacity > 0 ? " min-opacity 0.05" : "") + " (" +
+                                   std::to_string(peer.materials(cfg.channels)) + " material" +
+                                   (peer.materials(cfg.channels) > 1 ? "s" : "") + ")";
+                    row.interp = "pre-classified bilinear";
+                    row.scale = "1";
+                    row.threads = 1;
+                    row.setup_ms = row.setup_all_ms = setup;
+                    bench::VolPackFrame f;
+                    const Image first = peer.render(view_at(0), cfg.channels, &f);
+                    row.psnr = with_reference ? psnr(first, c.reference) : NAN;
+                    if (!out.empty())
+                        write_image(
+                            first,
+                            io::join_path(out, c.key + "-volpack-" +
+                                                   (cfg.channels == 3 ? "rgb" : "grey") +
+                                                   (cfg.min_opacity > 0 ? "-min" : "") + ".png"));
+                    for (int k = 0; k < views; ++k) peer.render(view_at(k), cfg.channels, &f);
+                    std::vector<double> per_run, shade;
+                    for (int run = 0; run < runs; ++run) {
+                        double ms = 0, shade_ms = 0;
+                        for (int k = 0; k < views; ++k) {
+                            peer.render(view_at(k), cfg.channels, &f);
+                            ms += f.total_ms();
+                            shade_ms += f.shade_ms;
+                        }
+                        per_run.push_back(ms / views);
+                        shade.push_back(shade_ms / views);
+                    }
+                    row.frame_ms = median(per_run);
+                    row.processed = peer.stored_fraction();
+                    print_row(c.name, row);
+                    rows.push_back(row);
+                    char buf[256];
+                    std::snprintf(buf, sizeof buf,
+                                  "%s: %s: raw voxels %.0f ms (not in setup), vpShadeTable %.2f "
+                                  "ms of the frame, RLE of the 3 axes %.1f MB; voxels column = "
+                                  "voxels stored in the RLE",
+                                  c.name.c_str(), row.renderer.c_str(), peer.prepare_ms(),
+                                  median(shade), peer.rle_mb());
+                    notes.push_back(buf);
                 }
-                row.frame_ms = median(per_run);
-                row.processed = peer.stored_fraction();
-                print_row(c.name, row);
-                rows.push_back(row);
-                char buf[256];
-                std::snprintf(buf, sizeof buf,
-                              "%s: %s: raw voxels %.0f ms (not in setup), vpShadeTable %.2f "
-                              "ms of the frame, RLE of the 3 axes %.1f MB; voxels column = "
-                              "voxels stored in the RLE",
-                              c.name.c_str(), row.renderer.c_str(), peer.prepare_ms(),
-                              median(shade), peer.rle_mb());
-                notes.push_back(buf);
+            } catch (const std::exception& e) {
+                notes.push_back(c.name + ": VolPack failed: " + e.what());
             }
-        } catch (const std::exception& e) {
-            notes.push_back(c.name + ": VolPack failed: " + e.what());
-        }
         // ---- issue 5's targets ----
         const Row* vp = nullptr;
         for (const Row& r : rows)
@@ -303,7 +346,7 @@ int main(int argc, char** argv) {
             if (!r.volpack && r.renderer == "shearwarp" && r.interp == "linear" && r.scale == "1" &&
                 r.threads == 1)
                 sw1 = &r;
-        if (vp && sw1) {
+        if (vp && sw1 && with_reference) {
             char buf[512];
             std::snprintf(
                 buf, sizeof buf,
