@@ -176,6 +176,22 @@ Target make_target(const std::string& case_name, const std::string& tf_name,
     return t;
 }
 
+namespace {
+// The fields of a row that the target decides: case, TF, image, view, volume.
+Row target_row(const Target& t) {
+    Row r;
+    r.case_name = t.case_name;
+    r.tf = t.tf_name;
+    r.width = t.views.front().width;
+    r.height = t.views.front().height;
+    r.view = view_text(t.views.front());
+    r.dims = dims_text(t.volume->dims());
+    r.voxels = t.volume->dims().count();
+    r.views = int(t.views.size());
+    return r;
+}
+}  // namespace
+
 void add_references(Target& target, Log& log, std::vector<Row>* rows) {
     log.note("reference images for " + target.case_name + " / " + target.tf_name + " (" +
              std::to_string(target.views.size()) + " view(s), " +
@@ -195,21 +211,13 @@ void add_references(Target& target, Log& log, std::vector<Row>* rows) {
     }
     target.reference_ms = ms_since(start);
     if (!rows) return;
-    Row r;
+    Row r = target_row(target);
     r.section = "reference";
-    r.case_name = target.case_name;
-    r.tf = target.tf_name;
     r.renderer = "reference";
     r.backend = "cpu";
     r.step = kReferenceMaxStep;
     r.interp = target.analytic.empty() ? "linear" : "analytic";
     r.threads = 2;
-    r.width = target.views.front().width;
-    r.height = target.views.front().height;
-    r.view = view_text(target.views.front());
-    r.dims = dims_text(target.volume->dims());
-    r.voxels = target.volume->dims().count();
-    r.views = int(target.views.size());
     r.runs = 1;
     r.median_ms = r.first_ms = target.reference_ms / double(target.views.size());
     r.samples = samples / int64_t(target.views.size());
@@ -229,17 +237,8 @@ std::vector<Row> measure_rounds(const std::vector<Variant>& variants, int thread
     std::vector<double> squared_error(n, 0), max_abs(n, 0);
     std::vector<char> nan(n, 0);
     for (size_t i = 0; i < n; ++i) {
-        const Target& t = *variants[i].target;
-        Row& row = rows[i];
-        row.case_name = t.case_name;
-        row.tf = t.tf_name;
-        row.threads = threads;
-        row.width = t.views.front().width;
-        row.height = t.views.front().height;
-        row.view = view_text(t.views.front());
-        row.dims = dims_text(t.volume->dims());
-        row.voxels = t.volume->dims().count();
-        row.views = int(t.views.size());
+        rows[i] = target_row(*variants[i].target);
+        rows[i].threads = threads;
     }
     int total_runs = runs;
     for (int run = 0; run < total_runs; ++run) {

@@ -266,16 +266,14 @@ void composite_step(const CompositeContext& c, int y, int step, const SliceSpan&
         const float fv = v0 == e.nv - 1 ? 0.0f : float(v - v0);
         const auto sample = [&](const SwRun& run, int x) {
             const int a = run.start, len = run.length;
-            const SwSample* r0 = slice.data.data() + run.data;
-            const SwSample* r1 = r0 + len + 1;
             const double u = x * inv_scale + cu;
             const int u0 = std::clamp(int(std::floor(u)), a, a + len - 1);
             const float fu = std::clamp(float(u - u0), 0.0f, 1.0f);
-            const SwSample* s0 = r0 + (u0 - a);
-            const SwSample* s1 = r1 + (u0 - a);
+            // The cell's taps (u0, v0), (u0, v0+1), (u0+1, v0), (u0+1, v0+1), contiguous.
+            const SwSample* t = slice.data.data() + run.data + 2 * (u0 - a);
             // (density, g) of the four taps as one 4-vector each.
-            const v4f m = lanes(s0[0]) * ((1 - fu) * (1 - fv)) + lanes(s0[1]) * (fu * (1 - fv)) +
-                          lanes(s1[0]) * ((1 - fu) * fv) + lanes(s1[1]) * (fu * fv);
+            const v4f m = lanes(t[0]) * ((1 - fu) * (1 - fv)) + lanes(t[2]) * (fu * (1 - fv)) +
+                          lanes(t[1]) * ((1 - fu) * fv) + lanes(t[3]) * (fu * fv);
             const float density = m[0] * (1.0f / 65535.0f);
             float gx = 0, gy = 0, gz = 0;
             if (e.gradients) gx = m[1], gy = m[2], gz = m[3];

@@ -219,10 +219,11 @@ void encode_slice(const ShearWarpEncoding& e, const SwRelevance& relevance, bool
             run.length = end - u;
             run.data = int64_t(slice->data.size());
             if (e.linear) {
-                slice->data.insert(slice->data.end(), p.samples.begin() + int64_t(r0) + u,
-                                   p.samples.begin() + int64_t(r0) + end + 1);
-                slice->data.insert(slice->data.end(), p.samples.begin() + int64_t(r1) + u,
-                                   p.samples.begin() + int64_t(r1) + end + 1);
+                // Column by column, rows v and v + 1 side by side (shearwarp_rle.h).
+                for (int k = u; k <= end; ++k) {
+                    slice->data.push_back(p.samples[r0 + size_t(k)]);
+                    slice->data.push_back(p.samples[r1 + size_t(k)]);
+                }
             } else {
                 slice->data.insert(slice->data.end(), p.samples.begin() + int64_t(r0) + u,
                                    p.samples.begin() + int64_t(r0) + end);
@@ -230,8 +231,8 @@ void encode_slice(const ShearWarpEncoding& e, const SwRelevance& relevance, bool
             if (p.lazy) {
                 SwSample* out = slice->data.data() + run.data;
                 const int n = e.linear ? end + 1 - u : end - u;
-                for (int r = 0; r < (e.linear ? 2 : 1); ++r)
-                    for (int k = 0; k < n; ++k) p.quantise(v + r, u + k, out++);
+                for (int k = 0; k < n; ++k)
+                    for (int r = 0; r < (e.linear ? 2 : 1); ++r) p.quantise(v + r, u + k, out++);
             }
             slice->runs.push_back(run);
             u = end;

@@ -9,7 +9,10 @@
 //            gradient-bin range [0, max corner] is relevant: every density and gradient
 //            length interpolated inside the cell falls in those bins, so a dropped cell can
 //            never produce opacity or emission (exact, not merely conservative per bin).
-//            A run [a, a+len) stores row v0 samples a..a+len, then row v0+1 samples a..a+len.
+//            A run [a, a+len) stores the columns a..a+len, each as the pair (row v0, row
+//            v0+1), so the four taps of a cell are 32 contiguous bytes: one cache line
+//            where the rows one after the other took two (the composite is bound by these
+//            loads once early termination leaves few, scattered samples per row).
 //   nearest: a sample is the voxel; kept iff its own material is relevant. A run stores
 //            its len voxels.
 // Relevant material: not transparent, and, with min_opacity > 0, opacity over one X
