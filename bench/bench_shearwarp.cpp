@@ -186,6 +186,12 @@ int main(int argc, char** argv) {
     std::vector<std::string> notes;
     for (const Case& c : cases) {
         std::vector<Row> rows;
+        {  // Untimed: the process's first encoding pays the heap's growth and first page
+            // touches, which would otherwise land on whichever row comes first.
+            RenderSettings s;
+            ShearWarpRenderer warm;
+            warm.render(c.scene, view_at(0), s, nullptr);
+        }
         // ---- vvis shearwarp ----
         struct Config {
             Interpolation interp;

@@ -25,6 +25,13 @@ struct Image {
 
     Image() = default;
     Image(int w, int h) : width(w), height(h), rgba(size_t(4) * size_t(w) * size_t(h), 0.0f) {}
+    // Without the zero fill, for a renderer that writes every pixel itself.
+    static Image uninitialized(int w, int h) {
+        Image image;
+        image.width = w, image.height = h;
+        image.rgba.resize(size_t(4) * size_t(w) * size_t(h));  // default-initialised floats
+        return image;
+    }
 
     bool empty() const { return width <= 0 || height <= 0; }
     size_t pixel_count() const { return size_t(width) * size_t(height); }

@@ -3,6 +3,7 @@
 #include <sys/mman.h>
 
 #include <algorithm>
+#include <mutex>
 
 #include <cstdint>
 #include <cstdio>
@@ -16,12 +17,57 @@ constexpr size_t kLargeThreshold = size_t(1) << 20;
 size_t round_up(size_t bytes) {
     return (bytes + kHugePage - 1) / kHugePage * kHugePage;
 }
+
+// Freed large blocks kept for reuse: a renderer allocates its image (4 MiB at 512^2, 16 MiB
+// at 1024^2) every frame, and a block fresh from the kernel costs its page faults and the
+// kernel's zeroing each time (~10 % of a 3 ms shear-warp frame). At most kCacheSlots
+// blocks and kCacheBytes in all are kept; larger blocks (volumes) go straight back.
+constexpr int kCacheSlots = 4;
+constexpr size_t kCacheBytes = size_t(64) << 20;
+struct BlockCache {
+    std::mutex mutex;
+    void* block[kCacheSlots] = {};
+    size_t size[kCacheSlots] = {};
+    size_t bytes = 0;
+};
+BlockCache& block_cache() {
+    static BlockCache* cache = new BlockCache;  // never destroyed: usable until exit
+    return *cache;
+}
+void* take_cached(size_t rounded) {
+    BlockCache& c = block_cache();
+    std::lock_guard<std::mutex> lock(c.mutex);
+    for (int k = 0; k < kCacheSlots; ++k) {
+        if (c.block[k] && c.size[k] == rounded) {
+            void* p = c.block[k];
+            c.block[k] = nullptr;
+            c.bytes -= rounded;
+            return p;
+        }
+    }
+    return nullptr;
+}
+bool keep_cached(void* p, size_t rounded) {
+    BlockCache& c = block_cache();
+    std::lock_guard<std::mutex> lock(c.mutex);
+    if (rounded > kCacheBytes - c.bytes) return false;
+    for (int k = 0; k < kCacheSlots; ++k) {
+        if (!c.block[k]) {
+            c.block[k] = p;
+            c.size[k] = rounded;
+            c.bytes += rounded;
+            return true;
+        }
+    }
+    return false;
+}
 }  // namespace
 
 void* allocate_large(size_t bytes) {
     if (bytes < kLargeThreshold) return ::operator new(bytes);
     if (bytes > size_t(-1) - kHugePage) throw std::bad_alloc();
     const size_t rounded = round_up(bytes);
+    if (void* cached = take_cached(rounded)) return cached;
     void* p = std::aligned_alloc(kHugePage, rounded);
     if (!p) throw std::bad_alloc();
     // Advice only: without transparent huge pages this fails harmlessly.
@@ -72,7 +118,7 @@ void free_large(void* p, size_t bytes) {
         ::operator delete(p);
         return;
     }
-    std::free(p);
+    if (!keep_cached(p, round_up(bytes))) std::free(p);
 }
 
 }  // namespace vvis

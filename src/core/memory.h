@@ -3,7 +3,9 @@
 // On these machines the first touch of ordinary 4 KiB pages costs ~3 ms per MiB (a 32 MiB
 // volume spends ~95 ms in page faults alone); transparent huge pages cut that to ~0.1 ms
 // per MiB. LargeAllocator asks for them (madvise MADV_HUGEPAGE, 2 MiB aligned) for buffers
-// of 1 MiB and more, and otherwise behaves like std::allocator. Elements are
+// of 1 MiB and more, and otherwise behaves like std::allocator. A few freed blocks (up to
+// 64 MiB in all) are kept and handed out again for the same size, so a buffer allocated
+// every frame (a renderer's image) does not pay its page faults every frame. Elements are
 // default-initialised on resize (no zero fill for trivial types without initialisers);
 // callers that need zeros say so.
 #pragma once

@@ -401,7 +401,8 @@ Image ShearWarpRenderer::render(const Scene& scene, const View& view,
     const ViewTables tables = view_tables(table, relevance, f.delta);
     st.setup_ms = ms_since(start);
 
-    Image image(view.width, view.height);
+    // sw_warp writes every pixel: no zero fill needed.
+    Image image = Image::uninitialized(view.width, view.height);
     const auto composite_start = std::chrono::steady_clock::now();
     std::vector<float> inter(size_t(4) * size_t(f.width) * size_t(f.height), 0.0f);
     CompositeContext c{enc.get(),

@@ -122,6 +122,10 @@ void sw_warp(const SwFactor& f, const Camera& camera, const double box_max[3],
     }
     const SwFootprint footprint(camera, box_max);
     const float* in = inter.data();
+    const int* cov = cover.data();
+    const int* lo = both_lo.data();
+    const int* hi = both_hi.data();
+    const int width = image->width;
     tbb::parallel_for(tbb::blocked_range<int>(0, image->height, 8), [&](const tbb::blocked_range<
                                                                         int>& r) {
         for (int py = r.begin(); py != r.end(); ++py) {
@@ -129,16 +133,24 @@ void sw_warp(const SwFactor& f, const Camera& camera, const double box_max[3],
             footprint.row(py, &first, &last);
             const double bx = x00 + py * dxy, by = y00 + py * dyy;
             float* out = image->pixel(0, py);
+            // Every pixel is written (the image comes without a zero fill): empty outside
+            // the footprint and where no tap is covered.
+            if (first > last) first = width, last = width - 1;
+            std::memset(out, 0, sizeof(float) * 4 * size_t(first));
+            std::memset(out + 4 * size_t(last + 1), 0,
+                        sizeof(float) * 4 * size_t(width - 1 - last));
             for (int px = first; px <= last; ++px) {
                 const double x = bx + px * dxx, y = by + px * dyx;
-                if (!(x > -1 && y > -1 && x < W && y < H)) continue;
+                float* o = out + 4 * size_t(px);
+                if (!(x > -1 && y > -1 && x < W && y < H)) {
+                    o[0] = o[1] = o[2] = o[3] = 0;
+                    continue;
+                }
                 // std::floor, not int(x + 1) - 1: that rounds x in (-1e-16, 0) up to 0 and
                 // gives a negative weight.
                 const int x0 = int(std::floor(x)), y0 = int(std::floor(y));
                 const float fx = float(x - x0), fy = float(y - y0);
-                float* o = out + 4 * size_t(px);
-                if (y0 >= 0 && y0 + 1 < H && x0 >= both_lo[size_t(y0)] &&
-                    x0 <= both_hi[size_t(y0)]) {
+                if (y0 >= 0 && y0 + 1 < H && x0 >= lo[y0] && x0 <= hi[y0]) {
                     const float* p0 = in + 4 * (size_t(y0) * size_t(W) + size_t(x0));
                     const float* p1 = p0 + 4 * size_t(W);
                     const v4f r = load(p0) * ((1 - fx) * (1 - fy)) +
@@ -151,14 +163,17 @@ void sw_warp(const SwFactor& f, const Camera& camera, const double box_max[3],
                 const int xs[4] = {x0, x0 + 1, x0, x0 + 1}, ys[4] = {y0, y0, y0 + 1, y0 + 1};
                 float acc[4] = {0, 0, 0, 0}, weight = 0;
                 for (int k = 0; k < 4; ++k) {
-                    if (ys[k] < 0 || ys[k] >= H || xs[k] < cover[2 * size_t(ys[k])] ||
-                        xs[k] > cover[2 * size_t(ys[k]) + 1])
+                    if (ys[k] < 0 || ys[k] >= H || xs[k] < cov[2 * size_t(ys[k])] ||
+                        xs[k] > cov[2 * size_t(ys[k]) + 1])
                         continue;
                     const float* p = in + 4 * (size_t(ys[k]) * size_t(W) + size_t(xs[k]));
                     for (int ch = 0; ch < 4; ++ch) acc[ch] += wt[k] * p[ch];
                     weight += wt[k];
                 }
-                if (!(weight > 1e-6f)) continue;
+                if (!(weight > 1e-6f)) {
+                    o[0] = o[1] = o[2] = o[3] = 0;
+                    continue;
+                }
                 for (int ch = 0; ch < 4; ++ch) o[ch] = acc[ch] / weight;
             }
         }
