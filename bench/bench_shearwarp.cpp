@@ -10,8 +10,8 @@
 // sample with its automatic TF against the grid reference. N x N orthographic (default
 // 512), V views around Y at elevation 20 (default 8), PSNR on the first view. For interp
 // linear/nearest x intermediate scale 1/2/3 x threads 1/2 (plus VolPack's minimum voxel
-// opacity 0.05 at scale 1): RLE build ms (first frame of a fresh renderer, the one axis
-// it needs), the build of all three axes, median over R runs of the mean frame ms, PSNR,
+// opacity 0.05 at scale 1): RLE build ms (median of 3 fresh builds of the one axis the first
+// view needs), the build of all three axes, median over R runs of the mean frame ms, PSNR,
 // fraction of voxels processed (samples / voxels).
 // VolPack rows (when CMake found it, bench/peers/volpack_peer.h): the same scene, TF
 // (classify's tables), views and framing through vpClassifyVolume (setup: classification
@@ -186,11 +186,18 @@ int main(int argc, char** argv) {
     std::vector<std::string> notes;
     for (const Case& c : cases) {
         std::vector<Row> rows;
-        {  // Untimed: the process's first encoding pays the heap's growth and first page
-            // touches, which would otherwise land on whichever row comes first.
-            RenderSettings s;
-            ShearWarpRenderer warm;
-            warm.render(c.scene, view_at(0), s, nullptr);
+        // Untimed: the first encodings of a process pay the heap's growth and first page
+        // touches (per thread count: each worker allocates from its own arena), which would
+        // otherwise land on whichever row comes first.
+        for (int threads : thread_counts) {
+            tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
+                                      size_t(threads));
+            for (Interpolation interp : interps) {
+                RenderSettings s;
+                s.interpolation = interp;
+                ShearWarpRenderer warm;
+                warm.render(c.scene, view_at(0), s, nullptr);
+            }
         }
         // ---- vvis shearwarp ----
         struct Config {
@@ -218,7 +225,17 @@ int main(int argc, char** argv) {
                 row.interp = interpolation_name(cfg.interp);
                 row.scale = std::to_string(cfg.scale);
                 row.threads = threads;
-                row.setup_ms = r.last_frame().rle_build_ms;
+                {  // Setup: the median of three fresh builds of the first view's axis.
+                    std::vector<double> builds;
+                    for (int k = 0; k < 3; ++k) {
+                        ShearWarpRenderer fresh(so);
+                        builds.push_back(fresh
+                                             .encoding(c.scene, r.last_frame().axis,
+                                                       cfg.interp != Interpolation::Nearest)
+                                             ->build_ms);
+                    }
+                    row.setup_ms = median(builds);
+                }
                 row.psnr = with_reference ? psnr(first, c.reference) : NAN;
                 if (!out.empty() && threads == 1 && cfg.scale == 1 && cfg.min_opacity == 0)
                     write_image(first,
