@@ -270,7 +270,7 @@ void composite_step(const CompositeContext& c, int y, int step, const SliceSpan&
             const int u0 = std::clamp(int(std::floor(u)), a, a + len - 1);
             const float fu = std::clamp(float(u - u0), 0.0f, 1.0f);
             // The cell's taps (u0, v0), (u0, v0+1), (u0+1, v0), (u0+1, v0+1), contiguous.
-            const SwSample* t = slice.data.data() + run.data + 2 * (u0 - a);
+            const SwSample* t = e.samples.data() + run.data + 2 * (u0 - a);
             // (density, g) of the four taps as one 4-vector each.
             const v4f m = lanes(t[0]) * ((1 - fu) * (1 - fv)) + lanes(t[2]) * (fu * (1 - fv)) +
                           lanes(t[1]) * ((1 - fu) * fv) + lanes(t[3]) * (fu * fv);
@@ -289,7 +289,7 @@ void composite_step(const CompositeContext& c, int y, int step, const SliceSpan&
         const int vn = std::min(int(std::floor(v + 0.5)), e.nv - 1);
         const auto sample = [&](const SwRun& run, int x) {
             const int a = run.start, len = run.length;
-            const SwSample* r0 = slice.data.data() + run.data;
+            const SwSample* r0 = e.samples.data() + run.data;
             const int un = std::clamp(int(std::floor(x * inv_scale + cu + 0.5)), a, a + len - 1);
             const SwSample& s = r0[un - a];
             ++counts->samples;

@@ -42,10 +42,9 @@ bool SwRelevance::any(int d0, int d1, int g0, int g1) const {
 }
 
 size_t ShearWarpEncoding::byte_count() const {
-    size_t n = 0;
+    size_t n = samples.size() * sizeof(SwSample);
     for (const SwSlice& s : slices)
-        n += s.row_begin.size() * sizeof(int32_t) + s.runs.size() * sizeof(SwRun) +
-             s.data.size() * sizeof(SwSample);
+        n += s.row_begin.size() * sizeof(int32_t) + s.runs.size() * sizeof(SwRun);
     return n;
 }
 
@@ -163,10 +162,10 @@ void gather_plane(const Volume& volume, const GradientField* gradients, const Ma
     }
 }
 
-// Two passes: the kept cells (or voxels) of every row, then runs and samples into storage
-// of exactly the right size (no reallocation while the slice grows).
-void encode_slice(const ShearWarpEncoding& e, const SwRelevance& relevance, bool by_gradient,
-                  Plane& p, SwSlice* slice) {
+// Pass 1 of a slice: the kept cells (or voxels) of every row, and from them the runs and
+// row_begin, run.data counting from the slice's first sample.
+void plan_slice(const ShearWarpEncoding& e, const SwRelevance& relevance, bool by_gradient,
+                Plane& p, SwSlice* slice) {
     const size_t row = size_t(e.nu + 1);
     // linear: cell rows 0..nv-1 and cells 0..nu-1 (the last ones reach into the padding,
     // used only where the sample sits exactly on the border voxel).
@@ -174,7 +173,7 @@ void encode_slice(const ShearWarpEncoding& e, const SwRelevance& relevance, bool
     slice->row_begin.assign(size_t(rows) + 1, 0);
     // keep: cols + 1 per row, a 0 sentinel at the end of each.
     p.keep.assign(size_t(rows) * size_t(cols + 1), 0);
-    size_t runs = 0, samples = 0;
+    size_t runs = 0;
     for (int v = 0; v < rows; ++v) {
         const size_t r0 = size_t(v) * row, r1 = r0 + row;
         uint8_t* keep = p.keep.data() + size_t(v) * size_t(cols + 1);
@@ -194,18 +193,13 @@ void encode_slice(const ShearWarpEncoding& e, const SwRelevance& relevance, bool
                 const size_t c = r0 + size_t(u);
                 keep[u] = relevance.relevant(p.density_bin[c], by_gradient ? p.gradient_bin[c] : 0);
             }
-            if (keep[u]) {
-                samples += e.linear ? 2 : 1;
-                if (u == 0 || !keep[u - 1]) runs += 1, samples += e.linear ? 2 : 0;
-            }
+            if (keep[u] && (u == 0 || !keep[u - 1])) ++runs;
         }
     }
     slice->runs.clear();
     slice->runs.reserve(runs);
-    slice->data.clear();
-    slice->data.reserve(samples);
+    int64_t samples = 0;
     for (int v = 0; v < rows; ++v) {
-        const size_t r0 = size_t(v) * row, r1 = r0 + row;
         const uint8_t* keep = p.keep.data() + size_t(v) * size_t(cols + 1);
         for (int u = 0; u < cols;) {
             if (!keep[u]) {
@@ -217,27 +211,37 @@ void encode_slice(const ShearWarpEncoding& e, const SwRelevance& relevance, bool
             SwRun run;
             run.start = u;
             run.length = end - u;
-            run.data = int64_t(slice->data.size());
-            if (e.linear) {
-                // Column by column, rows v and v + 1 side by side (shearwarp_rle.h).
-                for (int k = u; k <= end; ++k) {
-                    slice->data.push_back(p.samples[r0 + size_t(k)]);
-                    slice->data.push_back(p.samples[r1 + size_t(k)]);
-                }
-            } else {
-                slice->data.insert(slice->data.end(), p.samples.begin() + int64_t(r0) + u,
-                                   p.samples.begin() + int64_t(r0) + end);
-            }
-            if (p.lazy) {
-                SwSample* out = slice->data.data() + run.data;
-                const int n = e.linear ? end + 1 - u : end - u;
-                for (int k = 0; k < n; ++k)
-                    for (int r = 0; r < (e.linear ? 2 : 1); ++r) p.quantise(v + r, u + k, out++);
-            }
+            run.data = samples;
+            // linear: the columns u..end, two samples each (shearwarp_rle.h).
+            samples += e.linear ? 2 * int64_t(end + 1 - u) : int64_t(end - u);
             slice->runs.push_back(run);
             u = end;
         }
         slice->row_begin[size_t(v) + 1] = int32_t(slice->runs.size());
+    }
+    slice->sample_count = samples;
+}
+
+// Pass 2 of a slice: its samples into out (the slice's place in the encoding's buffer),
+// each from sample(v, u, &s) (the same values gather_plane gives, read straight from the
+// voxels: only the stored samples are computed); run.data becomes an index into that
+// buffer (first: the slice's first sample there).
+template <class Sample>
+void fill_slice(const ShearWarpEncoding& e, const Sample& sample, int64_t first, SwSample* out,
+                SwSlice* slice) {
+    for (int v = 0; v < e.nv; ++v) {
+        for (int k = slice->row_begin[size_t(v)]; k < slice->row_begin[size_t(v) + 1]; ++k) {
+            SwRun& run = slice->runs[size_t(k)];
+            SwSample* o = out + run.data;
+            const int u = run.start, end = run.start + run.length;
+            if (e.linear) {
+                // Column by column, rows v and v + 1 side by side (shearwarp_rle.h).
+                for (int c = u; c <= end; ++c) sample(v, c, o++), sample(v + 1, c, o++);
+            } else {
+                for (int c = u; c < end; ++c) sample(v, c, o++);
+            }
+            run.data += first;
+        }
     }
 }
 
@@ -264,18 +268,57 @@ ShearWarpEncoding build_shearwarp_encoding(const Scene& scene, int axis, bool li
     visit_voxels(volume, [&](const auto* voxels) {
         using T = std::remove_cv_t<std::remove_pointer_t<decltype(voxels)>>;
         const DensityLut lut = density_lut<T>(volume, table);
+        // Pass 1: runs and sample counts per slice.
         tbb::parallel_for(tbb::blocked_range<int>(0, e.nw), [&](const tbb::blocked_range<int>& r) {
             Plane plane;
             int64_t count = 0;
             for (int w = r.begin(); w != r.end(); ++w) {
                 gather_plane(volume, scene.gradients.get(), table, lut, e, voxels, w, &plane);
                 SwSlice& slice = e.slices[size_t(w)];
-                encode_slice(e, relevance, by_gradient, plane, &slice);
+                plan_slice(e, relevance, by_gradient, plane, &slice);
                 slice.runs.shrink_to_fit();
-                slice.data.shrink_to_fit();
                 for (const SwRun& run : slice.runs) count += run.length;
             }
             encoded += count;
+        });
+        std::vector<int64_t> first(size_t(e.nw) + 1, 0);
+        for (int w = 0; w < e.nw; ++w)
+            first[size_t(w) + 1] = first[size_t(w)] + e.slices[size_t(w)].sample_count;
+        e.samples.resize(size_t(first.back()));  // default-initialised: every sample is written
+        // Pass 2: the samples, computed only where runs store them.
+        const Dims d = volume.dims();
+        const int64_t stride[3] = {1, d.x, d.x * d.y};
+        const size_t su = size_t(stride[e.axis_u]), sv = size_t(stride[e.axis_v]);
+        const double scale = volume.density_scale(), offset = volume.density_offset();
+        const GradientField* gradients = scene.gradients.get();
+        const double inv_gmax =
+            gradients && gradients->max_length > 0 ? 32767.0 / gradients->max_length : 0.0;
+        tbb::parallel_for(tbb::blocked_range<int>(0, e.nw), [&](const tbb::blocked_range<int>& r) {
+            for (int w = r.begin(); w != r.end(); ++w) {
+                SwSlice& slice = e.slices[size_t(w)];
+                if (slice.sample_count == 0) continue;
+                const size_t base = size_t(w * stride[e.axis]);
+                Plane addressing;  // for quantise only
+                if (e.gradients) {
+                    addressing.gradient = gradients->gradient.data();
+                    addressing.inv_gmax = inv_gmax;
+                    addressing.base = base, addressing.su = su, addressing.sv = sv;
+                    addressing.nu = e.nu, addressing.nv = e.nv;
+                }
+                const auto sample = [&](int v, int u, SwSample* s) {
+                    const size_t idx = base + size_t(std::min(v, e.nv - 1)) * sv +
+                                       size_t(std::min(u, e.nu - 1)) * su;
+                    if (!lut.density.empty())
+                        s->density = lut.density[lut_key(voxels[idx])];
+                    else
+                        s->density =
+                            uint16_t(round_away(density_of(voxels[idx], scale, offset) * 65535.0));
+                    s->g[0] = s->g[1] = s->g[2] = 0;
+                    if (e.gradients) addressing.quantise(v, u, s);
+                };
+                fill_slice(e, sample, first[size_t(w)], e.samples.data() + first[size_t(w)],
+                           &slice);
+            }
         });
     });
     e.encoded = encoded;

@@ -22,6 +22,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/memory.h"
 #include "cpu/renderer.h"
 
 namespace vvis {
@@ -33,13 +34,13 @@ struct SwSample {
 
 struct SwRun {
     int32_t start = 0, length = 0;
-    int64_t data = 0;  // first sample in the slice's data
+    int64_t data = 0;  // first sample in the encoding's samples
 };
 
 struct SwSlice {
     std::vector<int32_t> row_begin;  // runs of row r: runs[row_begin[r] .. row_begin[r+1])
     std::vector<SwRun> runs;
-    std::vector<SwSample> data;
+    int64_t sample_count = 0;  // samples of this slice's runs
 };
 
 // Relevance of the material-table cells as a summed-area table over (density bin x
@@ -65,7 +66,11 @@ struct ShearWarpEncoding {
     bool linear = true;
     bool gradients = false;       // g[] filled in
     std::vector<SwSlice> slices;  // nw
-    int64_t encoded = 0;          // samples in runs
+    // Every slice's samples, slice after slice, in one buffer on huge pages: as separate
+    // vectors per slice, a build spent most of its time in page faults (4 KiB pages here
+    // cost ~3 ms per MiB to touch), and compositing walked 4 KiB pages through the TLB.
+    LargeVector<SwSample> samples;
+    int64_t encoded = 0;  // cells or voxels in runs
     double build_ms = 0;
     size_t byte_count() const;
 };
@@ -73,7 +78,8 @@ struct ShearWarpEncoding {
 // Builds the encoding for one axis (parallel over slices; the result does not depend on
 // the thread count). 8- and 16-bit data go through a per-value table of quantised density
 // and density bin; where the TF ignores the gradient length, gradients are quantised only
-// for the samples stored in runs; each slice's storage is counted first and allocated once.
+// for the samples stored in runs. Two passes over the slices: the runs and their sample
+// counts, then (the samples buffer allocated once at its exact size) the samples.
 ShearWarpEncoding build_shearwarp_encoding(const Scene& scene, int axis, bool linear,
                                            double min_opacity);
 
