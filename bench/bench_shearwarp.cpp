@@ -36,6 +36,7 @@
 #include "classify/tf_xml.h"
 #include "core/generators.h"
 #include "core/io/io_util.h"
+#include "core/memory.h"
 #include "core/metrics.h"
 #include "core/progress.h"
 #include "core/volume_io.h"
@@ -117,6 +118,9 @@ int main(int argc, char** argv) {
             rest.push_back(argv[i]);
         }
     }
+#ifndef VVIS_HAVE_VOLPACK
+    (void)with_volpack;  // nothing to switch off
+#endif
     bench::RenderBenchOptions opts;
     if (!lists_ok || interps.empty() || scales.empty() || thread_counts.empty() ||
         !bench::parse_render_bench_options(int(rest.size()), rest.data(), true, &opts)) {
@@ -228,6 +232,7 @@ int main(int argc, char** argv) {
                 {  // Setup: the median of three fresh builds of the first view's axis.
                     std::vector<double> builds;
                     for (int k = 0; k < 3; ++k) {
+                        release_cached_blocks();  // a cold build: fresh pages, as after a TF edit
                         ShearWarpRenderer fresh(so);
                         builds.push_back(fresh
                                              .encoding(c.scene, r.last_frame().axis,
@@ -242,6 +247,7 @@ int main(int argc, char** argv) {
                                 io::join_path(out, c.key + "-shearwarp-" + row.interp + ".png"));
                 double encoded_mb = 0;
                 {  // All three axes, as VolPack's vpClassifyVolume builds them.
+                    release_cached_blocks();
                     ShearWarpRenderer all(so);
                     for (int axis = 0; axis < 3; ++axis) {
                         const auto e =

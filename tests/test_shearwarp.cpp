@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -144,6 +145,33 @@ TEST(ShearWarp, ImagesDoNotDependOnTheThreadCount) {
             EXPECT_EQ(
                 std::memcmp(one.rgba.data(), two.rgba.data(), one.rgba.size() * sizeof(float)), 0);
         }
+    }
+}
+
+// The image comes without a zero fill (the warp writes every pixel), and a freed image's
+// block is handed out again (core/memory.h): a buffer full of NaN from a previous frame
+// must leave no trace, around the volume's footprint as much as inside it.
+TEST(ShearWarp, WritesEveryPixelOfAReusedImageBuffer) {
+    const Volume v = make_marschner_lobb(24);
+    const Scene scene = prepare_scene(v, ramp_tf(0.3));
+    RenderSettings s;
+    for (const View& view : {view_at(0, 0, 512), view_at(33, 21, 512), view_at(45, 35.26, 512)}) {
+        ShearWarpRenderer r;
+        const Image clean = r.render(scene, view, s, nullptr);
+        size_t background = 0;
+        for (size_t i = 3; i < clean.rgba.size(); i += 4) background += clean.rgba[i] == 0;
+        EXPECT_GT(background, clean.pixel_count() / 10);  // the footprint does not fill it
+        {
+            Image dirty(view.width, view.height);  // 4 MiB: a large block
+            std::fill(dirty.rgba.begin(), dirty.rgba.end(), std::nanf(""));
+        }
+        const Image again = r.render(scene, view, s, nullptr);
+        size_t nan = 0;
+        for (float x : again.rgba) nan += std::isnan(x);
+        EXPECT_EQ(nan, 0u);
+        EXPECT_EQ(
+            std::memcmp(clean.rgba.data(), again.rgba.data(), clean.rgba.size() * sizeof(float)),
+            0);
     }
 }
 

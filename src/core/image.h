@@ -1,7 +1,8 @@
 // Image: what every renderer produces (DESIGN.md section 3, "Images").
 //
 // RGBA float, premultiplied alpha, row 0 at the top, 4 floats per pixel; a fresh image is
-// black and fully transparent. Converted to 8 or 16 bits only when written:
+// black and fully transparent (Image::uninitialized: undefined, for renderers that write
+// every pixel). Converted to 8 or 16 bits only when written:
 //   .png          8-bit RGBA (stb_image_write)
 //   .tif / .tiff  8- or 16-bit RGBA (libtiff, deflate-compressed)
 // Files hold STRAIGHT (un-premultiplied) colour, colour / alpha where alpha > 0 and 0 where

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <mutex>
+#include <vector>
 
 #include <cstdint>
 #include <cstdio>
@@ -21,47 +22,83 @@ size_t round_up(size_t bytes) {
 // Freed large blocks kept for reuse: a renderer allocates its image (4 MiB at 512^2, 16 MiB
 // at 1024^2) every frame, and a block fresh from the kernel costs its page faults and the
 // kernel's zeroing each time (~10 % of a 3 ms shear-warp frame). At most kCacheSlots
-// blocks and kCacheBytes in all are kept; larger blocks (volumes) go straight back.
+// blocks of at most kCacheBlock bytes and kCacheBytes in all are kept, the oldest given
+// back first; larger blocks (volumes) go straight back. Off under AddressSanitizer, so that
+// it still sees every use after free.
+#if defined(__SANITIZE_ADDRESS__)
+#define VVIS_BLOCK_CACHE 0
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define VVIS_BLOCK_CACHE 0
+#endif
+#endif
+#ifndef VVIS_BLOCK_CACHE
+#define VVIS_BLOCK_CACHE 1
+#endif
 constexpr int kCacheSlots = 4;
+constexpr size_t kCacheBlock = size_t(32) << 20;
 constexpr size_t kCacheBytes = size_t(64) << 20;
 struct BlockCache {
     std::mutex mutex;
-    void* block[kCacheSlots] = {};
+    void* block[kCacheSlots] = {};  // oldest first
     size_t size[kCacheSlots] = {};
+    int count = 0;
     size_t bytes = 0;
+    void remove(int k) {  // caller holds the mutex
+        bytes -= size[k];
+        for (int i = k; i + 1 < count; ++i) block[i] = block[i + 1], size[i] = size[i + 1];
+        --count;
+        block[count] = nullptr, size[count] = 0;
+    }
 };
 BlockCache& block_cache() {
     static BlockCache* cache = new BlockCache;  // never destroyed: usable until exit
     return *cache;
 }
 void* take_cached(size_t rounded) {
+    if (!VVIS_BLOCK_CACHE) return nullptr;
     BlockCache& c = block_cache();
     std::lock_guard<std::mutex> lock(c.mutex);
-    for (int k = 0; k < kCacheSlots; ++k) {
-        if (c.block[k] && c.size[k] == rounded) {
+    for (int k = c.count - 1; k >= 0; --k) {
+        if (c.size[k] == rounded) {
             void* p = c.block[k];
-            c.block[k] = nullptr;
-            c.bytes -= rounded;
+            c.remove(k);
             return p;
         }
     }
     return nullptr;
 }
 bool keep_cached(void* p, size_t rounded) {
-    BlockCache& c = block_cache();
-    std::lock_guard<std::mutex> lock(c.mutex);
-    if (rounded > kCacheBytes - c.bytes) return false;
-    for (int k = 0; k < kCacheSlots; ++k) {
-        if (!c.block[k]) {
-            c.block[k] = p;
-            c.size[k] = rounded;
-            c.bytes += rounded;
-            return true;
+    if (!VVIS_BLOCK_CACHE || rounded > kCacheBlock) return false;
+    std::vector<void*> evicted;
+    {
+        BlockCache& c = block_cache();
+        std::lock_guard<std::mutex> lock(c.mutex);
+        while (c.count > 0 && (c.count == kCacheSlots || c.bytes + rounded > kCacheBytes)) {
+            evicted.push_back(c.block[0]);
+            c.remove(0);
         }
+        c.block[c.count] = p, c.size[c.count] = rounded;
+        ++c.count;
+        c.bytes += rounded;
     }
-    return false;
+    for (void* q : evicted) std::free(q);
+    return true;
 }
 }  // namespace
+
+void release_cached_blocks() {
+    std::vector<void*> blocks;
+    {
+        BlockCache& c = block_cache();
+        std::lock_guard<std::mutex> lock(c.mutex);
+        while (c.count > 0) {
+            blocks.push_back(c.block[0]);
+            c.remove(0);
+        }
+    }
+    for (void* q : blocks) std::free(q);
+}
 
 void* allocate_large(size_t bytes) {
     if (bytes < kLargeThreshold) return ::operator new(bytes);

@@ -4,7 +4,8 @@
 // volume spends ~95 ms in page faults alone); transparent huge pages cut that to ~0.1 ms
 // per MiB. LargeAllocator asks for them (madvise MADV_HUGEPAGE, 2 MiB aligned) for buffers
 // of 1 MiB and more, and otherwise behaves like std::allocator. A few freed blocks (up to
-// 64 MiB in all) are kept and handed out again for the same size, so a buffer allocated
+// 32 MiB each, 64 MiB in all; none under AddressSanitizer) are kept and handed out again
+// for the same size, so a buffer allocated
 // every frame (a renderer's image) does not pay its page faults every frame. Elements are
 // default-initialised on resize (no zero fill for trivial types without initialisers);
 // callers that need zeros say so.
@@ -20,6 +21,9 @@ namespace vvis {
 
 void* allocate_large(size_t bytes);
 void free_large(void* p, size_t bytes);
+// Gives the freed blocks kept for reuse back to the system (benches measuring a cold
+// allocation call it first).
+void release_cached_blocks();
 
 // Bytes a new allocation can still get without swapping the machine to death or being
 // killed: MemAvailable + SwapFree (/proc/meminfo), capped by the cgroup v2 limit

@@ -55,14 +55,13 @@ inline int round_away(double q) {
     return q >= 0 ? int(q + 0.5) : -int(0.5 - q);
 }
 
-// One slice's samples on the padded (nu+1) x (nv+1) grid with their material-table bins.
+// One slice's material-table bins on the padded (nu+1) x (nv+1) grid (pass 1), and the
+// addressing of its gradients for quantise (both passes). Gradients are quantised in pass
+// 1 only where the TF has gradient bins; the samples themselves are made in pass 2, only
+// for what the runs store.
 struct Plane {
-    std::vector<SwSample> samples;
     std::vector<uint16_t> density_bin, gradient_bin;
-    std::vector<uint8_t> keep;  // scratch of encode_slice
-    // Where the TF ignores the gradient length, gradients are quantised only for the
-    // samples that end up in runs (lazy), not for every voxel of the slice.
-    bool lazy = false;
+    std::vector<uint8_t> keep;  // scratch of plan_slice
     const float3* gradient = nullptr;
     double inv_gmax = 0;  // 32767 / max gradient length
     size_t base = 0, su = 0, sv = 0;
@@ -121,10 +120,8 @@ void gather_plane(const Volume& volume, const GradientField* gradients, const Ma
         gradients && gradients->max_length > 0 ? 32767.0 / gradients->max_length : 0.0;
     const bool by_gradient = table.gradient_bins() > 1;
     const size_t row = size_t(e.nu + 1);
-    plane->samples.resize(row * size_t(e.nv + 1));
-    plane->density_bin.resize(plane->samples.size());
-    plane->gradient_bin.resize(plane->samples.size());
-    plane->lazy = e.gradients && !by_gradient;
+    plane->density_bin.resize(row * size_t(e.nv + 1));
+    plane->gradient_bin.resize(plane->density_bin.size());
     if (e.gradients) {
         plane->gradient = gradients->gradient.data();
         plane->inv_gmax = inv_gmax;
@@ -139,18 +136,15 @@ void gather_plane(const Volume& volume, const GradientField* gradients, const Ma
         for (int64_t u = 0; u <= e.nu; ++u) {
             const size_t idx = base + size_t(std::min<int64_t>(u, e.nu - 1)) * su;
             const size_t at = size_t(v) * row + size_t(u);
-            SwSample& s = plane->samples[at];
+            SwSample s{};
             if (!lut.density.empty()) {
-                const size_t key = lut_key(voxels[idx]);
-                s.density = lut.density[key];
-                plane->density_bin[at] = lut.bin[key];
+                plane->density_bin[at] = lut.bin[lut_key(voxels[idx])];
             } else {
                 const double density = density_of(voxels[idx], scale, offset);
                 s.density = uint16_t(round_away(density * 65535.0));
                 plane->density_bin[at] =
                     uint16_t(table.density_bin(float(s.density) * (1.0f / 65535.0f)));
             }
-            s.g[0] = s.g[1] = s.g[2] = 0;
             float length = 0;
             if (e.gradients && by_gradient) {
                 plane->quantise(int(v), int(u), &s);
