@@ -9,6 +9,10 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 add_compile_options(-Wall -Wextra -Werror)
+# No fused multiply-adds the source does not ask for: GCC contracts a * b + c by default in
+# C++ wherever the target has FMA (the x86-64-v3 clones of core/cpu_dispatch.h, aarch64),
+# which would make images depend on the CPU that ran them.
+add_compile_options(-ffp-contract=off)
 
 option(VVIS_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(VVIS_BUILD_BENCH "Build the benchmarks in bench/" ON)

@@ -16,6 +16,7 @@
 #include <cstring>
 
 #include "classify/optics.h"
+#include "core/cpu_dispatch.h"
 #include "core/error.h"
 #include "cpu/camera.h"
 #include "cpu/shearwarp_rle.h"
@@ -175,29 +176,27 @@ inline bool composite_sample(const CompositeContext& c, float density, float gx,
 
 // Calls sample(run, x) for every open pixel x in [x_lo, x_hi] that a run of the row
 // [kb, ke) reaches: the pixels whose sample position u = x / scale + cu lies in the run's
-// cells [a - offset, a + len - offset) (offset 0 for cells, 1/2 for voxels). The walk
+// cells [a - offset, a + len - offset) (offset 0 for cells, 1/2 for voxels), that is
+// x in [scale a + first, scale (a + len) + first) with first = ceil(-scale (offset + cu))
+// (the run's start and end are integers, so one ceil per row serves every run). The walk
 // follows the open pixels (next_open) and skips runs that end before the next open pixel
 // with an integer test, so runs hidden behind opaque pixels cost almost nothing
 // (Lacroute & Levoy 1994, section 4.2: the image and the volume are traversed together).
 template <class Sample>
 inline void walk_runs(const SwSlice& slice, int kb, int ke, double offset, const Factor& f,
                       double cu, int x_lo, int x_hi, int* next, Sample&& sample) {
-    const double eps = 1e-9, inv_scale = 1.0 / f.scale;
+    const int scale = f.scale;
+    const int first = int(std::ceil(-scale * (offset + cu) - 1e-9));
     int x = next_open(next, x_lo);
     for (int k = kb; k < ke && x <= x_hi;) {
         const SwRun& run = slice.runs[size_t(k)];
         const int a = run.start, len = run.length;
-        // u of pixel x beyond the run's end by more than a cell: xb < x without a ceil.
-        if (double(a + len) + 1 < x * inv_scale + cu) {
-            ++k;
-            continue;
-        }
-        const int xb = std::min(x_hi, int(std::ceil(f.scale * (a + len - offset - cu) - eps)) - 1);
+        const int xb = std::min(x_hi, scale * (a + len) + first - 1);
         if (xb < x) {
             ++k;
             continue;
         }
-        const int xa = int(std::ceil(f.scale * (a - offset - cu) - eps));
+        const int xa = scale * a + first;
         if (xa > x) {
             x = next_open(next, xa);
             continue;
@@ -267,7 +266,9 @@ void composite_step(const CompositeContext& c, int y, int step, const SliceSpan&
         const auto sample = [&](const SwRun& run, int x) {
             const int a = run.start, len = run.length;
             const double u = x * inv_scale + cu;
-            const int u0 = std::clamp(int(std::floor(u)), a, a + len - 1);
+            // floor(u) for u > -1 as a truncation (std::floor is a long SSE2 emulation);
+            // where u + 1 rounds up to an integer, fu is clamped to 0.
+            const int u0 = std::clamp(int(u + 1.0) - 1, a, a + len - 1);
             const float fu = std::clamp(float(u - u0), 0.0f, 1.0f);
             // The cell's taps (u0, v0), (u0, v0+1), (u0+1, v0), (u0+1, v0+1), contiguous.
             const SwSample* t = e.samples.data() + run.data + 2 * (u0 - a);
@@ -286,11 +287,11 @@ void composite_step(const CompositeContext& c, int y, int step, const SliceSpan&
         walk_runs(slice, slice.row_begin[size_t(v0)], slice.row_begin[size_t(v0) + 1], 0.0, f, cu,
                   x_lo, x_hi, next, sample);
     } else {
-        const int vn = std::min(int(std::floor(v + 0.5)), e.nv - 1);
+        const int vn = std::min(int(v + 0.5), e.nv - 1);  // v >= 0
         const auto sample = [&](const SwRun& run, int x) {
             const int a = run.start, len = run.length;
             const SwSample* r0 = e.samples.data() + run.data;
-            const int un = std::clamp(int(std::floor(x * inv_scale + cu + 0.5)), a, a + len - 1);
+            const int un = std::clamp(int(x * inv_scale + cu + 1.5) - 1, a, a + len - 1);
             const SwSample& s = r0[un - a];
             ++counts->samples;
             if (composite_sample(c, float(s.density) * (1.0f / 65535.0f), s.g[0], s.g[1], s.g[2],
@@ -308,8 +309,11 @@ void composite_step(const CompositeContext& c, int y, int step, const SliceSpan&
 // needs are contiguous in the encoding and the band's pixels stay in cache, while every
 // pixel still sees the same samples in the same order as on its own (so the image does not
 // depend on the banding or the thread count). next: (y1 - y0) x (width + 1) links.
-void composite_band(const CompositeContext& c, int y0, int y1, float* inter, int* next, int* cover,
-                    ScanlineCounts* counts) {
+// Compiled for x86-64-v3 and the baseline (core/cpu_dispatch.h: the same image either way),
+// with everything it calls inlined (flatten), so that all of it is compiled for both.
+VVIS_CPU_CLONES __attribute__((flatten)) void composite_band(const CompositeContext& c, int y0,
+                                                             int y1, float* inter, int* next,
+                                                             int* cover, ScanlineCounts* counts) {
     const int W = c.factor.width;
     bool opaque[kBand];
     for (int y = y0; y < y1; ++y) {

@@ -12,6 +12,8 @@
 #include <cstring>
 #include <limits>
 
+#include "core/cpu_dispatch.h"
+
 namespace vvis {
 
 namespace {
@@ -94,6 +96,79 @@ void SwFootprint::row(int py, int* first, int* last) const {
     *first = a, *last = b;
 }
 
+namespace {
+
+// Output rows [row_begin, row_end) of sw_warp; compiled for x86-64-v3 and the baseline
+// (core/cpu_dispatch.h: the same image either way), with what it calls inlined (flatten).
+struct WarpRows {
+    const float* in;
+    const int *cov, *lo, *hi;
+    int W, H, width;
+    double x00, y00, dxx, dyx, dxy, dyy;
+    const SwFootprint* footprint;
+    Image* image;
+};
+
+VVIS_CPU_CLONES __attribute__((flatten)) void warp_rows(const WarpRows& a, int row_begin,
+                                                        int row_end) {
+    const float* in = a.in;
+    const int *cov = a.cov, *lo = a.lo, *hi = a.hi;
+    const int W = a.W, H = a.H, width = a.width;
+    const double x00 = a.x00, y00 = a.y00, dxx = a.dxx, dyx = a.dyx, dxy = a.dxy, dyy = a.dyy;
+    const SwFootprint& footprint = *a.footprint;
+    Image* image = a.image;
+    for (int py = row_begin; py != row_end; ++py) {
+        int first, last;
+        footprint.row(py, &first, &last);
+        const double bx = x00 + py * dxy, by = y00 + py * dyy;
+        float* out = image->pixel(0, py);
+        // Every pixel is written (the image comes without a zero fill): empty outside
+        // the footprint and where no tap is covered.
+        if (first > last) first = width, last = width - 1;
+        std::memset(out, 0, sizeof(float) * 4 * size_t(first));
+        std::memset(out + 4 * size_t(last + 1), 0, sizeof(float) * 4 * size_t(width - 1 - last));
+        for (int px = first; px <= last; ++px) {
+            const double x = bx + px * dxx, y = by + px * dyx;
+            float* o = out + 4 * size_t(px);
+            if (!(x > -1 && y > -1 && x < W && y < H)) {
+                o[0] = o[1] = o[2] = o[3] = 0;
+                continue;
+            }
+            // floor(x) for x > -1 as a truncation of x + 1 (one cvttsd2si; std::floor
+            // is a long SSE2 emulation without SSE4.1 and was the warp's hottest
+            // code). x in (-1e-16, 0) rounds up to x0 = 0, fx = x < 0: clamped to 0.
+            const int x0 = int(x + 1.0) - 1, y0 = int(y + 1.0) - 1;
+            const float fx = std::max(float(x - x0), 0.0f), fy = std::max(float(y - y0), 0.0f);
+            if (y0 >= 0 && y0 + 1 < H && x0 >= lo[y0] && x0 <= hi[y0]) {
+                const float* p0 = in + 4 * (size_t(y0) * size_t(W) + size_t(x0));
+                const float* p1 = p0 + 4 * size_t(W);
+                const v4f r = load(p0) * ((1 - fx) * (1 - fy)) + load(p0 + 4) * (fx * (1 - fy)) +
+                              load(p1) * ((1 - fx) * fy) + load(p1 + 4) * (fx * fy);
+                std::memcpy(o, &r, sizeof r);
+                continue;
+            }
+            const float wt[4] = {(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy};
+            const int xs[4] = {x0, x0 + 1, x0, x0 + 1}, ys[4] = {y0, y0, y0 + 1, y0 + 1};
+            float acc[4] = {0, 0, 0, 0}, weight = 0;
+            for (int k = 0; k < 4; ++k) {
+                if (ys[k] < 0 || ys[k] >= H || xs[k] < cov[2 * size_t(ys[k])] ||
+                    xs[k] > cov[2 * size_t(ys[k]) + 1])
+                    continue;
+                const float* p = in + 4 * (size_t(ys[k]) * size_t(W) + size_t(xs[k]));
+                for (int ch = 0; ch < 4; ++ch) acc[ch] += wt[k] * p[ch];
+                weight += wt[k];
+            }
+            if (!(weight > 1e-6f)) {
+                o[0] = o[1] = o[2] = o[3] = 0;
+                continue;
+            }
+            for (int ch = 0; ch < 4; ++ch) o[ch] = acc[ch] / weight;
+        }
+    }
+}
+
+}  // namespace
+
 void sw_warp(const SwFactor& f, const Camera& camera, const double box_max[3],
              const double spacing[3], const std::vector<float>& inter,
              const std::vector<int>& cover, Image* image) {
@@ -125,59 +200,11 @@ void sw_warp(const SwFactor& f, const Camera& camera, const double box_max[3],
     const int* cov = cover.data();
     const int* lo = both_lo.data();
     const int* hi = both_hi.data();
-    const int width = image->width;
-    tbb::parallel_for(tbb::blocked_range<int>(0, image->height, 8), [&](const tbb::blocked_range<
-                                                                        int>& r) {
-        for (int py = r.begin(); py != r.end(); ++py) {
-            int first, last;
-            footprint.row(py, &first, &last);
-            const double bx = x00 + py * dxy, by = y00 + py * dyy;
-            float* out = image->pixel(0, py);
-            // Every pixel is written (the image comes without a zero fill): empty outside
-            // the footprint and where no tap is covered.
-            if (first > last) first = width, last = width - 1;
-            std::memset(out, 0, sizeof(float) * 4 * size_t(first));
-            std::memset(out + 4 * size_t(last + 1), 0,
-                        sizeof(float) * 4 * size_t(width - 1 - last));
-            for (int px = first; px <= last; ++px) {
-                const double x = bx + px * dxx, y = by + px * dyx;
-                float* o = out + 4 * size_t(px);
-                if (!(x > -1 && y > -1 && x < W && y < H)) {
-                    o[0] = o[1] = o[2] = o[3] = 0;
-                    continue;
-                }
-                // std::floor, not int(x + 1) - 1: that rounds x in (-1e-16, 0) up to 0 and
-                // gives a negative weight.
-                const int x0 = int(std::floor(x)), y0 = int(std::floor(y));
-                const float fx = float(x - x0), fy = float(y - y0);
-                if (y0 >= 0 && y0 + 1 < H && x0 >= lo[y0] && x0 <= hi[y0]) {
-                    const float* p0 = in + 4 * (size_t(y0) * size_t(W) + size_t(x0));
-                    const float* p1 = p0 + 4 * size_t(W);
-                    const v4f r = load(p0) * ((1 - fx) * (1 - fy)) +
-                                  load(p0 + 4) * (fx * (1 - fy)) + load(p1) * ((1 - fx) * fy) +
-                                  load(p1 + 4) * (fx * fy);
-                    std::memcpy(o, &r, sizeof r);
-                    continue;
-                }
-                const float wt[4] = {(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy};
-                const int xs[4] = {x0, x0 + 1, x0, x0 + 1}, ys[4] = {y0, y0, y0 + 1, y0 + 1};
-                float acc[4] = {0, 0, 0, 0}, weight = 0;
-                for (int k = 0; k < 4; ++k) {
-                    if (ys[k] < 0 || ys[k] >= H || xs[k] < cov[2 * size_t(ys[k])] ||
-                        xs[k] > cov[2 * size_t(ys[k]) + 1])
-                        continue;
-                    const float* p = in + 4 * (size_t(ys[k]) * size_t(W) + size_t(xs[k]));
-                    for (int ch = 0; ch < 4; ++ch) acc[ch] += wt[k] * p[ch];
-                    weight += wt[k];
-                }
-                if (!(weight > 1e-6f)) {
-                    o[0] = o[1] = o[2] = o[3] = 0;
-                    continue;
-                }
-                for (int ch = 0; ch < 4; ++ch) o[ch] = acc[ch] / weight;
-            }
-        }
-    });
+    const WarpRows rows{in,  cov, lo,  hi,  W,   H,          image->width, x00,
+                        y00, dxx, dyx, dxy, dyy, &footprint, image};
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, image->height, 8),
+        [&](const tbb::blocked_range<int>& r) { warp_rows(rows, r.begin(), r.end()); });
 }
 
 }  // namespace vvis
