@@ -174,20 +174,20 @@ inline bool composite_sample(const CompositeContext& c, float density, float gx,
     return p[3] >= c.threshold;
 }
 
-// Calls sample(run, x) for every open pixel x in [x_lo, x_hi] that a run of the row
-// [kb, ke) reaches: the pixels whose sample position u = x / scale + cu lies in the run's
-// cells [a - offset, a + len - offset) (offset 0 for cells, 1/2 for voxels), that is
-// x in [scale a + first, scale (a + len) + first) with first = ceil(-scale (offset + cu))
-// (the run's start and end are integers, so one ceil per row serves every run). The walk
-// follows the open pixels (next_open) and skips runs that end before the next open pixel
-// with an integer test, so runs hidden behind opaque pixels cost almost nothing
-// (Lacroute & Levoy 1994, section 4.2: the image and the volume are traversed together).
+// Calls sample(run, x) for every open pixel x in [x_first, x_hi] (x_first open) that a run of the
+// row [kb, ke) reaches: the pixels whose sample position u = x / scale + cu lies in the run's cells
+// [a - offset, a + len - offset) (offset 0 for cells, 1/2 for voxels), that is x in [scale a +
+// first, scale (a + len) + first) with first = ceil(-scale (offset + cu)) (the run's start and end
+// are integers, so one ceil per row serves every run). The walk follows the open pixels (next_open)
+// and skips runs that end before the next open pixel with an integer test, so runs hidden behind
+// opaque pixels cost almost nothing (Lacroute & Levoy 1994, section 4.2: the image and the volume
+// are traversed together).
 template <class Sample>
 inline void walk_runs(const SwSlice& slice, int kb, int ke, double offset, const Factor& f,
-                      double cu, int x_lo, int x_hi, int* next, Sample&& sample) {
+                      double cu, int x_first, int x_hi, int* next, Sample&& sample) {
     const int scale = f.scale;
     const int first = int(std::ceil(-scale * (offset + cu) - 1e-9));
-    int x = next_open(next, x_lo);
+    int x = x_first;
     for (int k = kb; k < ke && x <= x_hi;) {
         const SwRun& run = slice.runs[size_t(k)];
         const int a = run.start, len = run.length;
@@ -256,12 +256,19 @@ void composite_step(const CompositeContext& c, int y, int step, const SliceSpan&
     const int x_lo = span.x_lo, x_hi = span.x_hi;
     cover[0] = std::min(cover[0], x_lo), cover[1] = std::max(cover[1], x_hi);
     // The last slice ends the rays; an opaque scanline needs only its coverage.
-    if (step + 1 == e.nw || *opaque || (*opaque = next_open(next, 0) >= f.width)) return;
-    // Every pixel this slice reaches is opaque: its runs need not be walked.
-    if (x_lo > x_hi || next_open(next, x_lo) > x_hi) return;
+    if (step + 1 == e.nw || *opaque) return;
+    // The row of the slice the scanline samples (linear: the cell row; nearest: the voxel
+    // row), and its runs. A row without runs (most of them, for a compact object) costs no
+    // walk of the pixel links.
     const SwSlice& slice = e.slices[size_t(w)];
+    const int r = std::min(e.linear ? int(v) : int(v + 0.5), e.nv - 1);  // v >= 0
+    const int kb = slice.row_begin[size_t(r)], ke = slice.row_begin[size_t(r) + 1];
+    if (kb == ke || (*opaque = next_open(next, 0) >= f.width)) return;
+    // Every pixel this slice reaches is opaque: its runs need not be walked.
+    const int x_first = x_lo > x_hi ? x_hi + 1 : next_open(next, x_lo);
+    if (x_first > x_hi) return;
     if (e.linear) {
-        const int v0 = std::min(int(v), e.nv - 1);
+        const int v0 = r;
         const float fv = v0 == e.nv - 1 ? 0.0f : float(v - v0);
         const auto sample = [&](const SwRun& run, int x) {
             const int a = run.start, len = run.length;
@@ -284,10 +291,8 @@ void composite_step(const CompositeContext& c, int y, int step, const SliceSpan&
                 ++counts->terminated;
             }
         };
-        walk_runs(slice, slice.row_begin[size_t(v0)], slice.row_begin[size_t(v0) + 1], 0.0, f, cu,
-                  x_lo, x_hi, next, sample);
+        walk_runs(slice, kb, ke, 0.0, f, cu, x_first, x_hi, next, sample);
     } else {
-        const int vn = std::min(int(v + 0.5), e.nv - 1);  // v >= 0
         const auto sample = [&](const SwRun& run, int x) {
             const int a = run.start, len = run.length;
             const SwSample* r0 = e.samples.data() + run.data;
@@ -300,8 +305,7 @@ void composite_step(const CompositeContext& c, int y, int step, const SliceSpan&
                 ++counts->terminated;
             }
         };
-        walk_runs(slice, slice.row_begin[size_t(vn)], slice.row_begin[size_t(vn) + 1], 0.5, f, cu,
-                  x_lo, x_hi, next, sample);
+        walk_runs(slice, kb, ke, 0.5, f, cu, x_first, x_hi, next, sample);
     }
 }
 
