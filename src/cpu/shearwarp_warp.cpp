@@ -21,6 +21,9 @@ constexpr double kMargin = 1e-4;  // pixels: closer than this to the hull's edge
 
 // An RGBA pixel as one SSE vector (GCC/Clang vector extensions).
 typedef float v4f __attribute__((vector_size(16)));
+typedef int32_t v4i __attribute__((vector_size(16)));
+typedef double v4d __attribute__((vector_size(32)));
+typedef int64_t v4l __attribute__((vector_size(32)));
 inline v4f load(const float* p) {
     v4f v;
     std::memcpy(&v, p, sizeof v);
@@ -127,12 +130,13 @@ VVIS_CPU_CLONES __attribute__((flatten)) void warp_rows(const WarpRows& a, int r
         if (first > last) first = width, last = width - 1;
         std::memset(out, 0, sizeof(float) * 4 * size_t(first));
         std::memset(out + 4 * size_t(last + 1), 0, sizeof(float) * 4 * size_t(width - 1 - last));
-        for (int px = first; px <= last; ++px) {
+        // One pixel (also the edges of the footprint and the leftovers of the loop below).
+        const auto one = [&](int px) {
             const double x = bx + px * dxx, y = by + px * dyx;
             float* o = out + 4 * size_t(px);
             if (!(x > -1 && y > -1 && x < W && y < H)) {
                 o[0] = o[1] = o[2] = o[3] = 0;
-                continue;
+                return;
             }
             // floor(x) for x > -1 as a truncation of x + 1 (one cvttsd2si; std::floor
             // is a long SSE2 emulation without SSE4.1 and was the warp's hottest
@@ -145,7 +149,7 @@ VVIS_CPU_CLONES __attribute__((flatten)) void warp_rows(const WarpRows& a, int r
                 const v4f r = load(p0) * ((1 - fx) * (1 - fy)) + load(p0 + 4) * (fx * (1 - fy)) +
                               load(p1) * ((1 - fx) * fy) + load(p1 + 4) * (fx * fy);
                 std::memcpy(o, &r, sizeof r);
-                continue;
+                return;
             }
             const float wt[4] = {(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy};
             const int xs[4] = {x0, x0 + 1, x0, x0 + 1}, ys[4] = {y0, y0, y0 + 1, y0 + 1};
@@ -160,10 +164,48 @@ VVIS_CPU_CLONES __attribute__((flatten)) void warp_rows(const WarpRows& a, int r
             }
             if (!(weight > 1e-6f)) {
                 o[0] = o[1] = o[2] = o[3] = 0;
-                continue;
+                return;
             }
             for (int ch = 0; ch < 4; ++ch) o[ch] = acc[ch] / weight;
+        };
+        // Four pixels at a time where all four are inside and fully covered: the positions,
+        // floors and weights as vectors (lane by lane the same operations as one(), so the
+        // same image), then per pixel its four taps.
+        int px = first;
+        for (; px + 3 <= last; px += 4) {
+            const v4d pv = {double(px), double(px + 1), double(px + 2), double(px + 3)};
+            const v4d x = bx + pv * dxx, y = by + pv * dyx;
+            const v4l inside = (x > -1.0) & (y > -1.0) & (x < double(W)) & (y < double(H));
+            if (!(inside[0] & inside[1] & inside[2] & inside[3])) {
+                for (int k = 0; k < 4; ++k) one(px + k);
+                continue;
+            }
+            const v4i x0 = __builtin_convertvector(x + 1.0, v4i) - 1;
+            const v4i y0 = __builtin_convertvector(y + 1.0, v4i) - 1;
+            bool fast = true;
+            for (int k = 0; k < 4; ++k)
+                fast =
+                    fast && y0[k] >= 0 && y0[k] + 1 < H && x0[k] >= lo[y0[k]] && x0[k] <= hi[y0[k]];
+            if (!fast) {
+                for (int k = 0; k < 4; ++k) one(px + k);
+                continue;
+            }
+            const v4f zero = {0, 0, 0, 0};
+            v4f fx = __builtin_convertvector(x - __builtin_convertvector(x0, v4d), v4f);
+            v4f fy = __builtin_convertvector(y - __builtin_convertvector(y0, v4d), v4f);
+            fx = fx > zero ? fx : zero;
+            fy = fy > zero ? fy : zero;
+            const v4f w00 = (1 - fx) * (1 - fy), w10 = fx * (1 - fy), w01 = (1 - fx) * fy,
+                      w11 = fx * fy;
+            for (int k = 0; k < 4; ++k) {
+                const float* p0 = in + 4 * (size_t(y0[k]) * size_t(W) + size_t(x0[k]));
+                const float* p1 = p0 + 4 * size_t(W);
+                const v4f r = load(p0) * w00[k] + load(p0 + 4) * w10[k] + load(p1) * w01[k] +
+                              load(p1 + 4) * w11[k];
+                std::memcpy(out + 4 * size_t(px + k), &r, sizeof r);
+            }
         }
+        for (; px <= last; ++px) one(px);
     }
 }
 
