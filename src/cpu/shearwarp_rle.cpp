@@ -11,6 +11,7 @@
 #include <type_traits>
 
 #include "classify/optics.h"
+#include "core/cpu_dispatch.h"
 
 namespace vvis {
 
@@ -33,12 +34,6 @@ SwRelevance::SwRelevance(const MaterialTable& table, double sx, double min_opaci
                 int32_t(cell_[size_t(g) * size_t(nd_) + size_t(d)]) +
                 sat_[size_t(g) * stride + size_t(d + 1)] +
                 sat_[size_t(g + 1) * stride + size_t(d)] - sat_[size_t(g) * stride + size_t(d)];
-}
-
-bool SwRelevance::any(int d0, int d1, int g0, int g1) const {
-    const size_t stride = size_t(nd_ + 1);
-    const auto at = [&](int d, int g) { return sat_[size_t(g) * stride + size_t(d)]; };
-    return at(d1 + 1, g1 + 1) - at(d0, g1 + 1) - at(d1 + 1, g0) + at(d0, g0) > 0;
 }
 
 size_t ShearWarpEncoding::byte_count() const {
@@ -110,9 +105,9 @@ DensityLut density_lut(const Volume& volume, const MaterialTable& table) {
 }
 
 template <class T>
-void gather_plane(const Volume& volume, const GradientField* gradients, const MaterialTable& table,
-                  const DensityLut& lut, const ShearWarpEncoding& e, const T* voxels, int64_t w,
-                  Plane* plane) {
+VVIS_CPU_CLONES __attribute__((flatten)) void gather_plane(
+    const Volume& volume, const GradientField* gradients, const MaterialTable& table,
+    const DensityLut& lut, const ShearWarpEncoding& e, const T* voxels, int64_t w, Plane* plane) {
     const Dims d = volume.dims();
     const int64_t stride[3] = {1, d.x, d.x * d.y};
     const double scale = volume.density_scale(), offset = volume.density_offset();
@@ -158,8 +153,11 @@ void gather_plane(const Volume& volume, const GradientField* gradients, const Ma
 
 // Pass 1 of a slice: the kept cells (or voxels) of every row, and from them the runs and
 // row_begin, run.data counting from the slice's first sample.
-void plan_slice(const ShearWarpEncoding& e, const SwRelevance& relevance, bool by_gradient,
-                Plane& p, SwSlice* slice) {
+// Compiled for x86-64-v3 and the baseline (core/cpu_dispatch.h), everything inlined.
+VVIS_CPU_CLONES __attribute__((flatten)) void plan_slice(const ShearWarpEncoding& e,
+                                                         const SwRelevance& relevance,
+                                                         bool by_gradient, Plane& p,
+                                                         SwSlice* slice) {
     const size_t row = size_t(e.nu + 1);
     // linear: cell rows 0..nv-1 and cells 0..nu-1 (the last ones reach into the padding,
     // used only where the sample sits exactly on the border voxel).
@@ -171,24 +169,26 @@ void plan_slice(const ShearWarpEncoding& e, const SwRelevance& relevance, bool b
     for (int v = 0; v < rows; ++v) {
         const size_t r0 = size_t(v) * row, r1 = r0 + row;
         uint8_t* keep = p.keep.data() + size_t(v) * size_t(cols + 1);
-        for (int u = 0; u < cols; ++u) {
-            if (e.linear) {
-                const size_t c[4] = {r0 + size_t(u), r0 + size_t(u) + 1, r1 + size_t(u),
-                                     r1 + size_t(u) + 1};
-                int d0 = p.density_bin[c[0]], d1 = d0, g1 = p.gradient_bin[c[0]];
-                for (int k = 1; k < 4; ++k) {
-                    d0 = std::min<int>(d0, p.density_bin[c[k]]);
-                    d1 = std::max<int>(d1, p.density_bin[c[k]]);
-                    g1 = std::max<int>(g1, p.gradient_bin[c[k]]);
-                }
+        const uint16_t *d_0 = p.density_bin.data() + r0, *d_1 = p.density_bin.data() + r1;
+        const uint16_t *g_0 = p.gradient_bin.data() + r0, *g_1 = p.gradient_bin.data() + r1;
+        if (e.linear) {
+            // Cell u spans columns u and u + 1: each column's (min, max) bins are taken once.
+            int lo = std::min(d_0[0], d_1[0]), hi = std::max(d_0[0], d_1[0]);
+            int g = std::max(g_0[0], g_1[0]);
+            for (int u = 0; u < cols; ++u) {
+                const int lo1 = std::min(d_0[u + 1], d_1[u + 1]);
+                const int hi1 = std::max(d_0[u + 1], d_1[u + 1]);
+                const int g1 = std::max(g_0[u + 1], g_1[u + 1]);
                 // The interpolated gradient can be shorter than every corner's: bins from 0.
-                keep[u] = relevance.any(d0, d1, 0, by_gradient ? g1 : 0);
-            } else {
-                const size_t c = r0 + size_t(u);
-                keep[u] = relevance.relevant(p.density_bin[c], by_gradient ? p.gradient_bin[c] : 0);
+                keep[u] = relevance.any(std::min(lo, lo1), std::max(hi, hi1), 0,
+                                        by_gradient ? std::max(g, g1) : 0);
+                lo = lo1, hi = hi1, g = g1;
             }
-            if (keep[u] && (u == 0 || !keep[u - 1])) ++runs;
+        } else {
+            for (int u = 0; u < cols; ++u)
+                keep[u] = relevance.relevant(d_0[u], by_gradient ? g_0[u] : 0);
         }
+        for (int u = 0; u < cols; ++u) runs += keep[u] && (u == 0 || !keep[u - 1]);
     }
     slice->runs.clear();
     slice->runs.reserve(runs);
@@ -221,8 +221,9 @@ void plan_slice(const ShearWarpEncoding& e, const SwRelevance& relevance, bool b
 // voxels: only the stored samples are computed); run.data becomes an index into that
 // buffer (first: the slice's first sample there).
 template <class Sample>
-void fill_slice(const ShearWarpEncoding& e, const Sample& sample, int64_t first, SwSample* out,
-                SwSlice* slice) {
+VVIS_CPU_CLONES __attribute__((flatten)) void fill_slice(const ShearWarpEncoding& e,
+                                                         const Sample& sample, int64_t first,
+                                                         SwSample* out, SwSlice* slice) {
     for (int v = 0; v < e.nv; ++v) {
         for (int k = slice->row_begin[size_t(v)]; k < slice->row_begin[size_t(v) + 1]; ++k) {
             SwRun& run = slice->runs[size_t(k)];

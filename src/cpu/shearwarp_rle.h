@@ -52,7 +52,11 @@ class SwRelevance {
         return cell_[size_t(gradient_bin) * size_t(nd_) + size_t(density_bin)] != 0;
     }
     // Any relevant cell in [d0, d1] x [g0, g1] (bins, inclusive)?
-    bool any(int d0, int d1, int g0, int g1) const;
+    bool any(int d0, int d1, int g0, int g1) const {
+        const size_t stride = size_t(nd_ + 1);
+        const auto at = [&](int d, int g) { return sat_[size_t(g) * stride + size_t(d)]; };
+        return at(d1 + 1, g1 + 1) - at(d0, g1 + 1) - at(d1 + 1, g0) + at(d0, g0) > 0;
+    }
 
   private:
     int nd_, ng_;
