@@ -178,15 +178,13 @@ inline bool composite_sample(const CompositeContext& c, float density, float gx,
 // row [kb, ke) reaches: the pixels whose sample position u = x / scale + cu lies in the run's cells
 // [a - offset, a + len - offset) (offset 0 for cells, 1/2 for voxels), that is x in [scale a +
 // first, scale (a + len) + first) with first = ceil(-scale (offset + cu)) (the run's start and end
-// are integers, so one ceil per row serves every run). The walk follows the open pixels (next_open)
-// and skips runs that end before the next open pixel with an integer test, so runs hidden behind
-// opaque pixels cost almost nothing (Lacroute & Levoy 1994, section 4.2: the image and the volume
-// are traversed together).
+// are integers, so one ceil per slice serves every run). The walk follows the open pixels
+// (next_open) and skips runs that end before the next open pixel with an integer test, so runs
+// hidden behind opaque pixels cost almost nothing (Lacroute & Levoy 1994, section 4.2: the image
+// and the volume are traversed together).
 template <class Sample>
-inline void walk_runs(const SwSlice& slice, int kb, int ke, double offset, const Factor& f,
-                      double cu, int x_first, int x_hi, int* next, Sample&& sample) {
-    const int scale = f.scale;
-    const int first = int(std::ceil(-scale * (offset + cu) - 1e-9));
+inline void walk_runs(const SwSlice& slice, int kb, int ke, int scale, int first, int x_first,
+                      int x_hi, int* next, Sample&& sample) {
     int x = x_first;
     for (int k = kb; k < ke && x <= x_hi;) {
         const SwRun& run = slice.runs[size_t(k)];
@@ -228,6 +226,7 @@ struct SliceSpan {
     int w = 0;
     double cu = 0;
     int x_lo = 0, x_hi = -1;
+    int first = 0;  // a run [a, a + len) reaches pixels [scale a, scale (a + len)) + first
 };
 
 SliceSpan slice_span(const CompositeContext& c, int step) {
@@ -239,6 +238,8 @@ SliceSpan slice_span(const CompositeContext& c, int step) {
     s.cu = -f.tu + f.su * s.w;
     s.x_lo = std::max(0, int(std::ceil(f.scale * (0.0 - s.cu) - eps)));
     s.x_hi = std::min(f.width - 1, int(std::floor(f.scale * (e.nu - 1 - s.cu) + eps)));
+    const double offset = e.linear ? 0.0 : 0.5;  // cells start at their voxel, voxels 1/2 before
+    s.first = int(std::ceil(-f.scale * (offset + s.cu) - eps));
     return s;
 }
 
@@ -263,10 +264,13 @@ void composite_step(const CompositeContext& c, int y, int step, const SliceSpan&
     const SwSlice& slice = e.slices[size_t(w)];
     const int r = std::min(e.linear ? int(v) : int(v + 0.5), e.nv - 1);  // v >= 0
     const int kb = slice.row_begin[size_t(r)], ke = slice.row_begin[size_t(r) + 1];
-    if (kb == ke || (*opaque = next_open(next, 0) >= f.width)) return;
-    // Every pixel this slice reaches is opaque: its runs need not be walked.
-    const int x_first = x_lo > x_hi ? x_hi + 1 : next_open(next, x_lo);
-    if (x_first > x_hi) return;
+    if (kb == ke || x_lo > x_hi || (*opaque = next_open(next, 0) >= f.width)) return;
+    // Every pixel the row's runs reach, [xa of the first, xb of the last], is opaque (as
+    // behind the front of a compact object): the runs need not be walked.
+    const SwRun &run0 = slice.runs[size_t(kb)], &run1 = slice.runs[size_t(ke) - 1];
+    const int xb1 = std::min(x_hi, f.scale * (run1.start + run1.length) + span.first - 1);
+    const int x_first = next_open(next, std::max(x_lo, f.scale * run0.start + span.first));
+    if (x_first > xb1) return;
     if (e.linear) {
         const int v0 = r;
         const float fv = v0 == e.nv - 1 ? 0.0f : float(v - v0);
@@ -291,7 +295,7 @@ void composite_step(const CompositeContext& c, int y, int step, const SliceSpan&
                 ++counts->terminated;
             }
         };
-        walk_runs(slice, kb, ke, 0.0, f, cu, x_first, x_hi, next, sample);
+        walk_runs(slice, kb, ke, f.scale, span.first, x_first, x_hi, next, sample);
     } else {
         const auto sample = [&](const SwRun& run, int x) {
             const int a = run.start, len = run.length;
@@ -305,7 +309,7 @@ void composite_step(const CompositeContext& c, int y, int step, const SliceSpan&
                 ++counts->terminated;
             }
         };
-        walk_runs(slice, kb, ke, 0.5, f, cu, x_first, x_hi, next, sample);
+        walk_runs(slice, kb, ke, f.scale, span.first, x_first, x_hi, next, sample);
     }
 }
 
