@@ -18,6 +18,7 @@
 #include "classify/optics.h"
 #include "core/cpu_dispatch.h"
 #include "core/error.h"
+#include "core/memory.h"
 #include "cpu/camera.h"
 #include "cpu/shearwarp_rle.h"
 #include "cpu/shearwarp_warp.h"
@@ -416,7 +417,14 @@ Image ShearWarpRenderer::render(const Scene& scene, const View& view,
     // sw_warp writes every pixel: no zero fill needed.
     Image image = Image::uninitialized(view.width, view.height);
     const auto composite_start = std::chrono::steady_clock::now();
-    std::vector<float> inter(size_t(4) * size_t(f.width) * size_t(f.height), 0.0f);
+    // The intermediate image comes uninitialised (a reused block, no page faults): each
+    // task zeroes its own scanlines before compositing them, in parallel and into the
+    // cache the composite then works in.
+    LargeVector<float> inter(size_t(4) * size_t(f.width) * size_t(f.height));
+    const auto zero_rows = [&](int y0, int y1) {
+        std::fill(inter.data() + size_t(4) * size_t(f.width) * size_t(y0),
+                  inter.data() + size_t(4) * size_t(f.width) * size_t(y1), 0.0f);
+    };
     CompositeContext c{enc.get(),
                        &table,
                        tables.materials.data(),
@@ -436,17 +444,23 @@ Image ShearWarpRenderer::render(const Scene& scene, const View& view,
             tbb::blocked_range<int>(0, f.height, kBand), [&](const tbb::blocked_range<int>& r) {
                 std::vector<int> next(size_t(kBand) * (size_t(f.width) + 1));
                 ScanlineCounts counts;
-                for (int y = r.begin(); y < r.end() && !settings.cancelled(); y += kBand)
-                    composite_band(c, y, std::min(y + kBand, r.end()), inter.data(), next.data(),
-                                   cover.data(), &counts);
+                int y = r.begin();
+                for (; y < r.end() && !settings.cancelled(); y += kBand) {
+                    const int y1 = std::min(y + kBand, r.end());
+                    zero_rows(y, y1);
+                    composite_band(c, y, y1, inter.data(), next.data(), cover.data(), &counts);
+                }
+                if (y < r.end()) zero_rows(y, r.end());  // cancelled: the rest stays empty
                 samples += counts.samples;
                 terminated += counts.terminated;
             });
+    } else {
+        zero_rows(0, f.height);
     }
     const double composite_ms = ms_since(composite_start);
     const auto warp_start = std::chrono::steady_clock::now();
     const double spacing[3] = {sp.x, sp.y, sp.z};
-    sw_warp(f, camera, scene.box_max, spacing, inter, cover, &image);
+    sw_warp(f, camera, scene.box_max, spacing, inter.data(), cover, &image);
     apply_brightness(image, settings.brightness);
     const double warp_ms = ms_since(warp_start);
 

@@ -212,7 +212,7 @@ VVIS_CPU_CLONES __attribute__((flatten)) void warp_rows(const WarpRows& a, int r
 }  // namespace
 
 void sw_warp(const SwFactor& f, const Camera& camera, const double box_max[3],
-             const double spacing[3], const std::vector<float>& inter,
+             const double spacing[3], const float* inter,
              const std::vector<int>& cover, Image* image) {
     // Final pixel -> intermediate position: the ray through the pixel meets the
     // intermediate plane at X = u_P - w_P su + tu (likewise Y), P the pixel's point on the
@@ -238,7 +238,7 @@ void sw_warp(const SwFactor& f, const Camera& camera, const double box_max[3],
         both_hi[size_t(y)] = std::min(cover[2 * size_t(y) + 1], cover[2 * size_t(y + 1) + 1]) - 1;
     }
     const SwFootprint footprint(camera, box_max);
-    const float* in = inter.data();
+    const float* in = inter;
     const int* cov = cover.data();
     const int* lo = both_lo.data();
     const int* hi = both_hi.data();
