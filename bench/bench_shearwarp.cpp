@@ -77,6 +77,54 @@ void print_row(const std::string& name, const Row& r) {
 
 }  // namespace
 
+#ifdef VVIS_HAVE_VOLPACK
+// Target 2 again with the two renderers interleaved frame by frame (the chosen 2-thread
+// shearwarp row, VolPack RGB at its defaults), so that the machine's drift over the
+// seconds between the table's rows (frame times of one binary vary by about +-20 % here)
+// falls on both alike: per round the mean over the views, then the median over 2 x runs
+// rounds.
+template <class ViewAt>
+std::string interleaved_target2(const std::string& name, const Scene& scene, const Row& fast,
+                                int views, int runs, const ViewAt& view_at) {
+    try {
+        bench::VolPackPeer peer(scene, {});
+        peer.classify();
+        RenderSettings s;
+        s.interpolation = fast.interp == "nearest" ? Interpolation::Nearest : Interpolation::Linear;
+        const double min_opacity =
+            fast.renderer.find("min-opacity") != std::string::npos ? 0.05 : 0;
+        ShearWarpRenderer r(ShearWarpOptions{min_opacity, std::stoi(fast.scale)});
+        tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(2));
+        RenderStats st;
+        bench::VolPackFrame f;
+        for (int k = 0; k < views; ++k) r.render(scene, view_at(k), s, &st);
+        for (int k = 0; k < views; ++k) peer.render(view_at(k), 3, &f);
+        std::vector<double> sw, vp;
+        for (int round = 0; round < 2 * runs; ++round) {
+            double a = 0, b = 0;
+            for (int k = 0; k < views; ++k) {
+                r.render(scene, view_at(k), s, &st);
+                a += st.total_ms;
+                peer.render(view_at(k), 3, &f);
+                b += f.total_ms();
+            }
+            sw.push_back(a / views), vp.push_back(b / views);
+        }
+        const double ms_sw = median(sw), ms_vp = median(vp);
+        char buf[512];
+        std::snprintf(buf, sizeof buf,
+                      "%s: target 2, interleaved frame by frame (%d rounds): %s %s/%s 2 threads "
+                      "%.2f ms, VolPack rgb %.2f ms: %.2fx -> %s",
+                      name.c_str(), 2 * runs, fast.renderer.c_str(), fast.interp.c_str(),
+                      fast.scale.c_str(), ms_sw, ms_vp, ms_vp / ms_sw,
+                      ms_vp >= 2 * ms_sw ? "holds" : "misses");
+        return buf;
+    } catch (const std::exception& e) {
+        return name + ": target 2, interleaved: VolPack failed: " + e.what();
+    }
+}
+#endif
+
 int main(int argc, char** argv) {
     std::vector<std::string> case_names = {"ml", "sphere", "sample"};
     std::vector<Interpolation> interps = {Interpolation::Linear, Interpolation::Nearest};
@@ -404,6 +452,8 @@ int main(int argc, char** argv) {
                               "-> misses",
                               c.name.c_str(), vp->psnr);
             notes.push_back(buf);
+            if (fast)
+                notes.push_back(interleaved_target2(c.name, c.scene, *fast, views, runs, view_at));
             std::snprintf(buf, sizeof buf,
                           "%s: target 3 (RLE build no slower than VolPack's %.1f ms): "
                           "shearwarp linear/1 thread first axis %.1f ms, all 3 axes %.1f ms -> %s",
