@@ -16,6 +16,12 @@ add_compile_options(-ffp-contract=off)
 
 option(VVIS_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(VVIS_BUILD_BENCH "Build the benchmarks in bench/" ON)
+# OFF: the hot kernels only for the x86-64 baseline (src/core/cpu_dispatch.h), e.g. to check
+# that both versions render the same images.
+option(VVIS_CPU_CLONES "Compile the hot CPU kernels for x86-64-v3 too, chosen at load time" ON)
+if(NOT VVIS_CPU_CLONES)
+  add_compile_definitions(VVIS_NO_CPU_CLONES)
+endif()
 
 # Every dependency is a Debian package (scripts/install-deps).
 find_package(PkgConfig REQUIRED)

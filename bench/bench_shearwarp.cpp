@@ -61,6 +61,8 @@ double median(std::vector<double> v) {
 // One row of the combined table.
 struct Row {
     std::string renderer, interp, scale;
+    ShearWarpOptions options;  // shearwarp rows: as rendered
+    Interpolation interpolation = Interpolation::Linear;
     int threads = 1;
     double setup_ms = 0, setup_all_ms = 0, frame_ms = 0, psnr = 0, processed = 0;
     bool volpack = false;
@@ -75,8 +77,6 @@ void print_row(const std::string& name, const Row& r) {
     std::fflush(stdout);
 }
 
-}  // namespace
-
 #ifdef VVIS_HAVE_VOLPACK
 // Target 2 again with the two renderers interleaved frame by frame (the chosen 2-thread
 // shearwarp row, VolPack RGB at its defaults), so that the machine's drift over the
@@ -90,10 +90,8 @@ std::string interleaved_target2(const std::string& name, const Scene& scene, con
         bench::VolPackPeer peer(scene, {});
         peer.classify();
         RenderSettings s;
-        s.interpolation = fast.interp == "nearest" ? Interpolation::Nearest : Interpolation::Linear;
-        const double min_opacity =
-            fast.renderer.find("min-opacity") != std::string::npos ? 0.05 : 0;
-        ShearWarpRenderer r(ShearWarpOptions{min_opacity, std::stoi(fast.scale)});
+        s.interpolation = fast.interpolation;
+        ShearWarpRenderer r(fast.options);
         tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(2));
         RenderStats st;
         bench::VolPackFrame f;
@@ -124,6 +122,8 @@ std::string interleaved_target2(const std::string& name, const Scene& scene, con
     }
 }
 #endif
+
+}  // namespace
 
 int main(int argc, char** argv) {
     std::vector<std::string> case_names = {"ml", "sphere", "sample"};
@@ -274,6 +274,8 @@ int main(int argc, char** argv) {
                 const Image first = r.render(c.scene, view_at(0), s, &st);
                 Row row;
                 row.renderer = cfg.min_opacity > 0 ? "shearwarp min-opacity 0.05" : "shearwarp";
+                row.options = so;
+                row.interpolation = cfg.interp;
                 row.interp = interpolation_name(cfg.interp);
                 row.scale = std::to_string(cfg.scale);
                 row.threads = threads;

@@ -11,11 +11,15 @@
 // one ran (checked: 16-bit TIFFs of both, cmp).
 //
 // Only for GCC on x86-64 Linux; elsewhere (Clang, other CPUs) the macro is empty, as it is
-// with -DVVIS_NO_CPU_CLONES (the baseline code only: to check that both give one image).
+// with -DVVIS_NO_CPU_CLONES (cmake -DVVIS_CPU_CLONES=OFF: the baseline code only, to check
+// that both give one image).
+// glibc is required (the clones are ifuncs: musl has none); <cstddef> brings __GLIBC__.
 #pragma once
 
+#include <cstddef>
+
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) && \
-    !defined(VVIS_NO_CPU_CLONES)
+    defined(__GLIBC__) && !defined(VVIS_NO_CPU_CLONES)
 #define VVIS_CPU_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
 #else
 #define VVIS_CPU_CLONES

@@ -301,6 +301,7 @@ void composite_step(const CompositeContext& c, int y, int step, const SliceSpan&
         const auto sample = [&](const SwRun& run, int x) {
             const int a = run.start, len = run.length;
             const SwSample* r0 = e.samples.data() + run.data;
+            // floor(s + 0.5) for s = x / scale + cu > -1.5, as a truncation (no std::floor).
             const int un = std::clamp(int(x * inv_scale + cu + 1.5) - 1, a, a + len - 1);
             const SwSample& s = r0[un - a];
             ++counts->samples;
@@ -417,7 +418,8 @@ Image ShearWarpRenderer::render(const Scene& scene, const View& view,
     // sw_warp writes every pixel: no zero fill needed.
     Image image = Image::uninitialized(view.width, view.height);
     const auto composite_start = std::chrono::steady_clock::now();
-    // The intermediate image comes uninitialised (a reused block, no page faults): each
+    // The intermediate image comes uninitialised (for 1..32 MiB a reused block, without
+    // page faults; core/memory.h): each
     // task zeroes its own scanlines before compositing them, in parallel and into the
     // cache the composite then works in.
     LargeVector<float> inter(size_t(4) * size_t(f.width) * size_t(f.height));

@@ -140,7 +140,10 @@ VVIS_CPU_CLONES __attribute__((flatten)) void warp_rows(const WarpRows& a, int r
             }
             // floor(x) for x > -1 as a truncation of x + 1 (one cvttsd2si; std::floor
             // is a long SSE2 emulation without SSE4.1 and was the warp's hottest
-            // code). x in (-1e-16, 0) rounds up to x0 = 0, fx = x < 0: clamped to 0.
+            // code). Where x + 1 rounds up to an integer (x within an ulp below one, or in
+            // (-1e-16, 0)), x0 is one more than floor(x) and fx = x - x0 a hair below 0:
+            // clamped to 0, the weights of that tap pair are 1 and 0 instead of 0 and 1,
+            // the same pixel value.
             const int x0 = int(x + 1.0) - 1, y0 = int(y + 1.0) - 1;
             const float fx = std::max(float(x - x0), 0.0f), fy = std::max(float(y - y0), 0.0f);
             if (y0 >= 0 && y0 + 1 < H && x0 >= lo[y0] && x0 <= hi[y0]) {
@@ -193,8 +196,8 @@ VVIS_CPU_CLONES __attribute__((flatten)) void warp_rows(const WarpRows& a, int r
             const v4f zero = {0, 0, 0, 0};
             v4f fx = __builtin_convertvector(x - __builtin_convertvector(x0, v4d), v4f);
             v4f fy = __builtin_convertvector(y - __builtin_convertvector(y0, v4d), v4f);
-            fx = fx > zero ? fx : zero;
-            fy = fy > zero ? fy : zero;
+            fx = fx < zero ? zero : fx;  // std::max(fx, 0) of one(), -0 included
+            fy = fy < zero ? zero : fy;
             const v4f w00 = (1 - fx) * (1 - fy), w10 = fx * (1 - fy), w01 = (1 - fx) * fy,
                       w11 = fx * fy;
             for (int k = 0; k < 4; ++k) {
@@ -212,8 +215,8 @@ VVIS_CPU_CLONES __attribute__((flatten)) void warp_rows(const WarpRows& a, int r
 }  // namespace
 
 void sw_warp(const SwFactor& f, const Camera& camera, const double box_max[3],
-             const double spacing[3], const float* inter,
-             const std::vector<int>& cover, Image* image) {
+             const double spacing[3], const float* inter, const std::vector<int>& cover,
+             Image* image) {
     // Final pixel -> intermediate position: the ray through the pixel meets the
     // intermediate plane at X = u_P - w_P su + tu (likewise Y), P the pixel's point on the
     // camera plane in voxel units.
