@@ -148,15 +148,19 @@ inline int next_open(int* next, int x) {
     return root;
 }
 
-// Classifies, shades and composites one sample behind what pixel p holds; true once the
-// pixel is opaque. density in [0, 1], g the quantised gradient (g / max * 32767).
-inline bool composite_sample(const CompositeContext& c, float density, float gx, float gy, float gz,
-                             float* p) {
-    const float gg = gx * gx + gy * gy + gz * gz;
+// The per-view material of a sample: density in [0, 1], gg the squared quantised gradient
+// (g / max * 32767).
+inline int material_index(const CompositeContext& c, float density, float gg) {
     const int db = c.table->density_bin(density);
     const int gb = c.by_gradient ? c.table->gradient_bin(std::sqrt(gg) * (1.0f / 32767.0f)) : 0;
-    const ViewMaterial& vm = c.materials[size_t(gb) * size_t(c.table->density_bins()) + size_t(db)];
-    if (!vm.visible) return false;
+    return gb * c.table->density_bins() + db;
+}
+
+// Shades a sample of a visible material vm and composites it behind what pixel p holds;
+// true once the pixel is opaque.
+inline bool shade_composite(const CompositeContext& c, const ViewMaterial& vm, float gx, float gy,
+                            float gz, float* p) {
+    const float gg = gx * gx + gy * gy + gz * gz;
     float n_dot_l = 0, spec = 0;
     if (vm.lit && gg > 0) {
         n_dot_l = std::fabs(gx * c.light[0] + gy * c.light[1] + gz * c.light[2]) / std::sqrt(gg);
@@ -244,8 +248,14 @@ SliceSpan slice_span(const CompositeContext& c, int step) {
     return s;
 }
 
+// A visible sample of a linear row, between the two passes of composite_step.
+struct Pending {
+    v4f g;  // lanes 1..3: the interpolated quantised gradient
+    int x, material;
+};
+
 void composite_step(const CompositeContext& c, int y, int step, const SliceSpan& span, float* row,
-                    int* next, int* cover, bool* opaque, ScanlineCounts* counts) {
+                    int* next, int* cover, bool* opaque, Pending* pending, ScanlineCounts* counts) {
     const ShearWarpEncoding& e = *c.encoding;
     const Factor& f = c.factor;
     const double inv_scale = 1.0 / f.scale;
@@ -275,6 +285,7 @@ void composite_step(const CompositeContext& c, int y, int step, const SliceSpan&
     if (e.linear) {
         const int v0 = r;
         const float fv = v0 == e.nv - 1 ? 0.0f : float(v - v0);
+        int n = 0;  // visible samples in pending
         const auto sample = [&](const SwRun& run, int x) {
             const int a = run.start, len = run.length;
             const double u = x * inv_scale + cu;
@@ -287,16 +298,30 @@ void composite_step(const CompositeContext& c, int y, int step, const SliceSpan&
             // (density, g) of the four taps as one 4-vector each.
             const v4f m = lanes(t[0]) * ((1 - fu) * (1 - fv)) + lanes(t[2]) * (fu * (1 - fv)) +
                           lanes(t[1]) * ((1 - fu) * fv) + lanes(t[3]) * (fu * fv);
-            const float density = m[0] * (1.0f / 65535.0f);
-            float gx = 0, gy = 0, gz = 0;
-            if (e.gradients) gx = m[1], gy = m[2], gz = m[3];
+            const v4f g = e.gradients ? m : v4f{0, 0, 0, 0};
+            const float gg = g[1] * g[1] + g[2] * g[2] + g[3] * g[3];
+            const int mi = material_index(c, m[0] * (1.0f / 65535.0f), gg);
             ++counts->samples;
-            if (composite_sample(c, density, gx, gy, gz, row + 4 * size_t(x))) {
-                next[x] = x + 1;
+            // Kept for the second pass only if visible: appended without a branch.
+            pending[n] = Pending{g, x, mi};
+            n += c.materials[size_t(mi)].visible;
+        };
+        // Two passes: the walk classifies every sample and keeps the visible ones, then
+        // those are shaded and composited. A narrow TF band leaves most samples of the
+        // kept cells transparent (bundled sample: 68 %), and a test per sample in one pass
+        // was a branch mispredicted about every other sample, each time stalling on the
+        // whole chain from the taps to the material; here nothing waits on it. Each pixel
+        // gets at most one sample of the row and the walk only moves right, so setting the
+        // links of the pixels made opaque afterwards changes nothing.
+        walk_runs(slice, kb, ke, f.scale, span.first, x_first, x_hi, next, sample);
+        for (int i = 0; i < n; ++i) {
+            const Pending& q = pending[i];
+            if (shade_composite(c, c.materials[size_t(q.material)], q.g[1], q.g[2], q.g[3],
+                                row + 4 * size_t(q.x))) {
+                next[q.x] = q.x + 1;
                 ++counts->terminated;
             }
-        };
-        walk_runs(slice, kb, ke, f.scale, span.first, x_first, x_hi, next, sample);
+        }
     } else {
         const auto sample = [&](const SwRun& run, int x) {
             const int a = run.start, len = run.length;
@@ -305,8 +330,11 @@ void composite_step(const CompositeContext& c, int y, int step, const SliceSpan&
             const int un = std::clamp(int(x * inv_scale + cu + 1.5) - 1, a, a + len - 1);
             const SwSample& s = r0[un - a];
             ++counts->samples;
-            if (composite_sample(c, float(s.density) * (1.0f / 65535.0f), s.g[0], s.g[1], s.g[2],
-                                 row + 4 * size_t(x))) {
+            const float gx = s.g[0], gy = s.g[1], gz = s.g[2];
+            const ViewMaterial& vm = c.materials[size_t(material_index(
+                c, float(s.density) * (1.0f / 65535.0f), gx * gx + gy * gy + gz * gz))];
+            // A kept voxel's material is visible: a branch that does not mispredict.
+            if (vm.visible && shade_composite(c, vm, gx, gy, gz, row + 4 * size_t(x))) {
                 next[x] = x + 1;
                 ++counts->terminated;
             }
@@ -323,7 +351,8 @@ void composite_step(const CompositeContext& c, int y, int step, const SliceSpan&
 // with everything it calls inlined (flatten), so that all of it is compiled for both.
 VVIS_CPU_CLONES __attribute__((flatten)) void composite_band(const CompositeContext& c, int y0,
                                                              int y1, float* inter, int* next,
-                                                             int* cover, ScanlineCounts* counts) {
+                                                             int* cover, Pending* pending,
+                                                             ScanlineCounts* counts) {
     const int W = c.factor.width;
     bool opaque[kBand];
     for (int y = y0; y < y1; ++y) {
@@ -337,7 +366,7 @@ VVIS_CPU_CLONES __attribute__((flatten)) void composite_band(const CompositeCont
         for (int y = y0; y < y1; ++y)
             composite_step(c, y, step, span, inter + 4 * size_t(y) * size_t(W),
                            next + size_t(y - y0) * size_t(W + 1), cover + 2 * size_t(y),
-                           &opaque[y - y0], counts);
+                           &opaque[y - y0], pending, counts);
     }
 }
 
@@ -445,12 +474,14 @@ Image ShearWarpRenderer::render(const Scene& scene, const View& view,
         tbb::parallel_for(
             tbb::blocked_range<int>(0, f.height, kBand), [&](const tbb::blocked_range<int>& r) {
                 std::vector<int> next(size_t(kBand) * (size_t(f.width) + 1));
+                std::vector<Pending> pending(size_t(f.width));  // a row's visible samples
                 ScanlineCounts counts;
                 int y = r.begin();
                 for (; y < r.end() && !settings.cancelled(); y += kBand) {
                     const int y1 = std::min(y + kBand, r.end());
                     zero_rows(y, y1);
-                    composite_band(c, y, y1, inter.data(), next.data(), cover.data(), &counts);
+                    composite_band(c, y, y1, inter.data(), next.data(), cover.data(),
+                                   pending.data(), &counts);
                 }
                 if (y < r.end()) zero_rows(y, r.end());  // cancelled: the rest stays empty
                 samples += counts.samples;
