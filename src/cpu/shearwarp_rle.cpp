@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <type_traits>
 
 #include "classify/optics.h"
@@ -57,6 +58,7 @@ inline int round_away(double q) {
 struct Plane {
     std::vector<uint16_t> density_bin, gradient_bin;
     std::vector<uint8_t> keep;  // scratch of plan_slice
+    std::vector<SwRun> runs;    // scratch of plan_slice
     const float3* gradient = nullptr;
     double inv_gmax = 0;  // 32767 / max gradient length
     size_t base = 0, su = 0, sv = 0;
@@ -116,7 +118,7 @@ VVIS_CPU_CLONES __attribute__((flatten)) void gather_plane(
     const bool by_gradient = table.gradient_bins() > 1;
     const size_t row = size_t(e.nu + 1);
     plane->density_bin.resize(row * size_t(e.nv + 1));
-    plane->gradient_bin.resize(plane->density_bin.size());
+    if (by_gradient) plane->gradient_bin.resize(plane->density_bin.size());
     if (e.gradients) {
         plane->gradient = gradients->gradient.data();
         plane->inv_gmax = inv_gmax;
@@ -140,13 +142,14 @@ VVIS_CPU_CLONES __attribute__((flatten)) void gather_plane(
                 plane->density_bin[at] =
                     uint16_t(table.density_bin(float(s.density) * (1.0f / 65535.0f)));
             }
+            if (!by_gradient) continue;  // gradient bins all 0: not stored
             float length = 0;
-            if (e.gradients && by_gradient) {
+            if (e.gradients) {
                 plane->quantise(int(v), int(u), &s);
                 const float gx = s.g[0], gy = s.g[1], gz = s.g[2];
                 length = std::sqrt(gx * gx + gy * gy + gz * gz) * (1.0f / 32767.0f);
             }
-            plane->gradient_bin[at] = uint16_t(by_gradient ? table.gradient_bin(length) : 0);
+            plane->gradient_bin[at] = uint16_t(table.gradient_bin(length));
         }
     }
 }
@@ -163,15 +166,16 @@ VVIS_CPU_CLONES __attribute__((flatten)) void plan_slice(const ShearWarpEncoding
     // used only where the sample sits exactly on the border voxel).
     const int rows = e.nv, cols = e.nu;
     slice->row_begin.assign(size_t(rows) + 1, 0);
-    // keep: cols + 1 per row, a 0 sentinel at the end of each.
-    p.keep.assign(size_t(rows) * size_t(cols + 1), 0);
-    size_t runs = 0;
+    // keep: the kept cells of one row, then a 0 sentinel.
+    p.keep.assign(size_t(cols + 1), 0);
+    uint8_t* keep = p.keep.data();
+    p.runs.clear();
+    int64_t samples = 0;
     for (int v = 0; v < rows; ++v) {
         const size_t r0 = size_t(v) * row, r1 = r0 + row;
-        uint8_t* keep = p.keep.data() + size_t(v) * size_t(cols + 1);
         const uint16_t *d_0 = p.density_bin.data() + r0, *d_1 = p.density_bin.data() + r1;
-        const uint16_t *g_0 = p.gradient_bin.data() + r0, *g_1 = p.gradient_bin.data() + r1;
-        if (e.linear) {
+        if (e.linear && by_gradient) {
+            const uint16_t *g_0 = p.gradient_bin.data() + r0, *g_1 = p.gradient_bin.data() + r1;
             // Cell u spans columns u and u + 1: each column's (min, max) bins are taken once.
             int lo = std::min(d_0[0], d_1[0]), hi = std::max(d_0[0], d_1[0]);
             int g = std::max(g_0[0], g_1[0]);
@@ -180,22 +184,32 @@ VVIS_CPU_CLONES __attribute__((flatten)) void plan_slice(const ShearWarpEncoding
                 const int hi1 = std::max(d_0[u + 1], d_1[u + 1]);
                 const int g1 = std::max(g_0[u + 1], g_1[u + 1]);
                 // The interpolated gradient can be shorter than every corner's: bins from 0.
-                keep[u] = relevance.any(std::min(lo, lo1), std::max(hi, hi1), 0,
-                                        by_gradient ? std::max(g, g1) : 0);
+                keep[u] =
+                    relevance.any_from_zero(std::min(lo, lo1), std::max(hi, hi1), std::max(g, g1));
                 lo = lo1, hi = hi1, g = g1;
             }
+        } else if (e.linear) {
+            int lo = std::min(d_0[0], d_1[0]), hi = std::max(d_0[0], d_1[0]);
+            for (int u = 0; u < cols; ++u) {
+                const int lo1 = std::min(d_0[u + 1], d_1[u + 1]);
+                const int hi1 = std::max(d_0[u + 1], d_1[u + 1]);
+                keep[u] = relevance.any_from_zero(std::min(lo, lo1), std::max(hi, hi1), 0);
+                lo = lo1, hi = hi1;
+            }
         } else {
-            for (int u = 0; u < cols; ++u)
-                keep[u] = relevance.relevant(d_0[u], by_gradient ? g_0[u] : 0);
+            const uint16_t* g_0 = by_gradient ? p.gradient_bin.data() + r0 : nullptr;
+            for (int u = 0; u < cols; ++u) keep[u] = relevance.relevant(d_0[u], g_0 ? g_0[u] : 0);
         }
-        for (int u = 0; u < cols; ++u) runs += keep[u] && (u == 0 || !keep[u - 1]);
-    }
-    slice->runs.clear();
-    slice->runs.reserve(runs);
-    int64_t samples = 0;
-    for (int v = 0; v < rows; ++v) {
-        const uint8_t* keep = p.keep.data() + size_t(v) * size_t(cols + 1);
+        // The runs of the row; empty stretches are passed 8 cells at a time.
         for (int u = 0; u < cols;) {
+            if (u + 8 <= cols) {
+                uint64_t eight;
+                std::memcpy(&eight, keep + u, sizeof eight);
+                if (eight == 0) {
+                    u += 8;
+                    continue;
+                }
+            }
             if (!keep[u]) {
                 ++u;
                 continue;
@@ -208,11 +222,12 @@ VVIS_CPU_CLONES __attribute__((flatten)) void plan_slice(const ShearWarpEncoding
             run.data = samples;
             // linear: the columns u..end, two samples each (shearwarp_rle.h).
             samples += e.linear ? 2 * int64_t(end + 1 - u) : int64_t(end - u);
-            slice->runs.push_back(run);
+            p.runs.push_back(run);
             u = end;
         }
-        slice->row_begin[size_t(v) + 1] = int32_t(slice->runs.size());
+        slice->row_begin[size_t(v) + 1] = int32_t(p.runs.size());
     }
+    slice->runs.assign(p.runs.begin(), p.runs.end());  // at its exact size
     slice->sample_count = samples;
 }
 
@@ -271,7 +286,6 @@ ShearWarpEncoding build_shearwarp_encoding(const Scene& scene, int axis, bool li
                 gather_plane(volume, scene.gradients.get(), table, lut, e, voxels, w, &plane);
                 SwSlice& slice = e.slices[size_t(w)];
                 plan_slice(e, relevance, by_gradient, plane, &slice);
-                slice.runs.shrink_to_fit();
                 for (const SwRun& run : slice.runs) count += run.length;
             }
             encoded += count;

@@ -58,6 +58,12 @@ class SwRelevance {
         return at(d1 + 1, g1 + 1) - at(d0, g1 + 1) - at(d1 + 1, g0) + at(d0, g0) > 0;
     }
 
+    // any(d0, d1, 0, g1): the SAT's row 0 is all zeros, so two loads from one row.
+    bool any_from_zero(int d0, int d1, int g1) const {
+        const int32_t* row = sat_.data() + size_t(g1 + 1) * size_t(nd_ + 1);
+        return row[d1 + 1] > row[d0];
+    }
+
   private:
     int nd_, ng_;
     std::vector<uint8_t> cell_;
