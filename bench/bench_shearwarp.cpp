@@ -11,13 +11,14 @@
 // 512), V views around Y at elevation 20 (default 8), PSNR on the first view. For interp
 // linear/nearest x intermediate scale 1/2/3 x threads 1/2 (plus VolPack's minimum voxel
 // opacity 0.05 at scale 1): RLE build ms (median of 3 fresh builds of the one axis the first
-// view needs), the build of all three axes, median over R runs of the mean frame ms, PSNR,
-// fraction of voxels processed (samples / voxels).
-// VolPack rows (when CMake found it, bench/peers/volpack_peer.h): the same scene, TF
-// (classify's tables), views and framing through vpClassifyVolume (setup: classification
-// and the run-length encodings of all three axes) and vpRenderClassifiedVolume (frame:
-// vpShadeTable + render), single-threaded; RGB, grey where the TF is grey, and minimum
-// voxel opacity 0.05. Prints one markdown table and, per case, issue 5's targets. With
+// view needs; the voxel field they copy from, made once per volume and gradients, is timed
+// apart, as VolPack's raw voxels are not in its setup either), the build of all three axes, median
+// over R runs of the mean frame ms, PSNR, fraction of voxels processed (samples / voxels). VolPack
+// rows (when CMake found it, bench/peers/volpack_peer.h): the same scene, TF (classify's tables),
+// views and framing through vpClassifyVolume (setup: classification and the run-length encodings of
+// all three axes) and vpRenderClassifiedVolume (frame: vpShadeTable + render), single-threaded;
+// RGB, grey where the TF is grey, and minimum voxel opacity 0.05. Prints one markdown table and,
+// per case, issue 5's targets. With
 // --out DIR, writes the first view of the reference, shearwarp and VolPack as PNGs there.
 // --interp, --scales, --threads choose the vvis rows; --no-reference skips the reference
 // renders (PSNR "-": for profiling and quick timings), --no-volpack the peer.
@@ -272,6 +273,11 @@ int main(int argc, char** argv) {
                 ShearWarpRenderer r(so);
                 RenderStats st;
                 const Image first = r.render(c.scene, view_at(0), s, &st);
+                const double voxels_ms = r.last_frame().voxels_ms;
+                const double voxels_mb =
+                    r.voxel_field()
+                        ? double(r.voxel_field()->samples.size() * sizeof(SwSample)) / 1e6
+                        : 0.0;
                 Row row;
                 row.renderer = cfg.min_opacity > 0 ? "shearwarp min-opacity 0.05" : "shearwarp";
                 row.options = so;
@@ -336,12 +342,14 @@ int main(int argc, char** argv) {
                                   "%s: shearwarp %s/1/%d thread%s: mean frame %.2f ms = tables "
                                   "%.2f + composite %.2f + warp %.2f + other %.2f ms; %.0f "
                                   "samples/frame, %.0f ns of composite per sample; RLE of the 3 "
-                                  "axes %.1f MB",
+                                  "axes %.1f MB; voxel field %.1f ms, %.1f MB (once per volume, "
+                                  "not in setup, as VolPack's raw voxels)",
                                   c.name.c_str(), row.interp.c_str(), threads,
                                   threads > 1 ? "s" : "", total_ms / n, setup_ms / n,
                                   composite_ms / n, warp_ms / n,
                                   (total_ms - setup_ms - composite_ms - warp_ms) / n, samples / n,
-                                  samples > 0 ? composite_ms * 1e6 / samples : 0.0, encoded_mb);
+                                  samples > 0 ? composite_ms * 1e6 / samples : 0.0, encoded_mb,
+                                  voxels_ms, voxels_mb);
                     notes.push_back(buf);
                 }
                 rows.push_back(row);

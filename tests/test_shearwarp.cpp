@@ -246,6 +246,93 @@ TEST(ShearWarp, EncodingsAreCachedUntilTheClassificationChanges) {
     EXPECT_TRUE(r.last_frame().rle_built);
 }
 
+// Whether built from the voxel field or straight from the voxels and float gradients, an
+// encoding is the same bit for bit, for a 1D TF and one whose boxes bound the gradient
+// length (so pass 1 bins gradients too), on every axis in both modes.
+TEST(ShearWarp, VoxelFieldGivesTheSameEncodings) {
+    const Volume v = make_marschner_lobb(24);
+    TfItem edge = box(0.3, 0.6, {0.1f, 0.1f, 0.1f}, 0.5, {0.5f, 0.4f, 0.3f});
+    std::get<BoxItem>(edge.shape).gradient = {0.2, 0.7};
+    TransferFunction by_gradient;
+    by_gradient.items = {edge, box(0.7, 0.9, {0.2f, 0.3f, 0.1f}, 0.8, {0.3f, 0.3f, 0.3f})};
+    for (const TransferFunction& tf : {ramp_tf(0.5), by_gradient}) {
+        SceneOptions with_gradients;
+        with_gradients.need_gradients = true;
+        const Scene scene = prepare_scene(v, tf, with_gradients);
+        ASSERT_TRUE(scene.gradients && !scene.gradients->empty());
+        const SwVoxels field = build_shearwarp_voxels(v, scene.gradients.get());
+        ASSERT_EQ(field.samples.size(), size_t(v.voxel_count()));
+        // The field: the density and the gradient rounded half away from zero.
+        const double inv_gmax = 32767.0 / scene.gradients->max_length;
+        int64_t wrong = 0;
+        for (size_t i = 0; i < field.samples.size(); ++i) {
+            const SwSample& q = field.samples[i];
+            const float3& g = scene.gradients->gradient[i];
+            const double c[3] = {g.x * inv_gmax, g.y * inv_gmax, g.z * inv_gmax};
+            wrong += q.density != std::lround(v.density(i) * 65535.0);
+            for (int a = 0; a < 3; ++a)
+                wrong += q.g[a] != std::lround(std::clamp(c[a], -32767.0, 32767.0));
+        }
+        EXPECT_EQ(wrong, 0);
+        for (int axis = 0; axis < 3; ++axis) {
+            for (bool linear : {false, true}) {
+                const ShearWarpEncoding a = build_shearwarp_encoding(scene, axis, linear, 0);
+                const ShearWarpEncoding b =
+                    build_shearwarp_encoding(scene, axis, linear, 0, &field);
+                SCOPED_TRACE(std::string("axis ") + std::to_string(axis) +
+                             (linear ? " linear" : " nearest"));
+                EXPECT_GT(a.encoded, 0);
+                EXPECT_EQ(a.encoded, b.encoded);
+                ASSERT_EQ(a.samples.size(), b.samples.size());
+                EXPECT_EQ(std::memcmp(a.samples.data(), b.samples.data(),
+                                      a.samples.size() * sizeof(SwSample)),
+                          0);
+                ASSERT_EQ(a.slices.size(), b.slices.size());
+                for (size_t w = 0; w < a.slices.size(); ++w) {
+                    const SwSlice &sa = a.slices[w], &sb = b.slices[w];
+                    ASSERT_EQ(sa.row_begin, sb.row_begin);
+                    ASSERT_EQ(sa.runs.size(), sb.runs.size());
+                    for (size_t k = 0; k < sa.runs.size(); ++k) {
+                        EXPECT_EQ(sa.runs[k].start, sb.runs[k].start);
+                        EXPECT_EQ(sa.runs[k].length, sb.runs[k].length);
+                        EXPECT_EQ(sa.runs[k].data, sb.runs[k].data);
+                    }
+                }
+            }
+        }
+    }
+}
+
+// The voxel field is made once per volume and gradients: a new TF on the same gradients
+// (as the viewer's editor makes) rebuilds the encodings from it.
+TEST(ShearWarp, VoxelFieldOutlivesTransferFunctionChanges) {
+    const Volume v = make_marschner_lobb(24);
+    const Scene a = prepare_scene(v, ramp_tf(0.5));
+    ASSERT_TRUE(a.gradients);
+    ShearWarpRenderer r;
+    RenderSettings s;
+    RenderStats st;
+    r.render(a, view_at(10, 5, 32), s, &st);
+    EXPECT_GT(r.last_frame().voxels_ms, 0.0);
+    const auto field = r.voxel_field();
+    ASSERT_TRUE(field);
+    SceneOptions same_gradients;
+    same_gradients.gradients = a.gradients;
+    const Scene b = prepare_scene(v, ramp_tf(0.9), same_gradients);
+    const Image from_field = r.render(b, view_at(10, 5, 32), s, &st);
+    EXPECT_TRUE(r.last_frame().rle_built);
+    EXPECT_EQ(r.last_frame().voxels_ms, 0.0);
+    EXPECT_EQ(r.voxel_field(), field);
+    // New gradients (another volume, or recomputed): a new field.
+    const Scene c = prepare_scene(v, ramp_tf(0.9));
+    const Image fresh = ShearWarpRenderer().render(c, view_at(10, 5, 32), s, &st);
+    r.render(c, view_at(10, 5, 32), s, &st);
+    EXPECT_NE(r.voxel_field(), field);
+    EXPECT_EQ(
+        std::memcmp(from_field.rgba.data(), fresh.rgba.data(), fresh.rgba.size() * sizeof(float)),
+        0);
+}
+
 TEST(ShearWarp, MinOpacityDropsFaintMaterialsOnly) {
     const Volume v = make_marschner_lobb(24);
     const Scene scene = prepare_scene(v, ramp_tf(0.5));

@@ -406,10 +406,29 @@ std::shared_ptr<const ShearWarpEncoding> ShearWarpRenderer::encoding(const Scene
     }
     std::shared_ptr<const ShearWarpEncoding>& slot = cache_[axis][linear ? 1 : 0];
     if (built) *built = !slot;
+    voxels_ms_ = 0;
     if (!slot)
-        slot = std::make_shared<const ShearWarpEncoding>(
-            build_shearwarp_encoding(scene, axis, linear, options_.min_opacity));
+        slot = std::make_shared<const ShearWarpEncoding>(build_shearwarp_encoding(
+            scene, axis, linear, options_.min_opacity, voxel_field_for(scene)));
     return slot;
+}
+
+const SwVoxels* ShearWarpRenderer::voxel_field_for(const Scene& scene) {
+    const bool has_gradients = scene.gradients && !scene.gradients->empty();
+    const bool same = has_gradients && voxels_ && voxels_volume_ == scene.volume &&
+                      voxels_gradients_.lock() == scene.gradients;
+    if (same) return voxels_.get();
+    voxels_.reset();
+    // Without gradients the encodings read the voxels through a LUT (8/16 bit) about as
+    // fast as a copy; with them, quantising the float gradients is most of a build.
+    const uint64_t bytes = uint64_t(scene.volume->dims().count()) * sizeof(SwSample);
+    if (!has_gradients || bytes > available_memory_bytes() / 4) return nullptr;
+    voxels_ = std::make_shared<const SwVoxels>(
+        build_shearwarp_voxels(*scene.volume, scene.gradients.get()));
+    voxels_volume_ = scene.volume;
+    voxels_gradients_ = scene.gradients;
+    voxels_ms_ = voxels_->build_ms;
+    return voxels_.get();
 }
 
 Image ShearWarpRenderer::render(const Scene& scene, const View& view,
@@ -502,6 +521,7 @@ Image ShearWarpRenderer::render(const Scene& scene, const View& view,
     last_.intermediate_height = f.height;
     last_.rle_built = built;
     last_.rle_build_ms = built ? enc->build_ms : 0.0;
+    last_.voxels_ms = voxels_ms_;
     last_.composite_ms = composite_ms;
     last_.warp_ms = warp_ms;
     last_.voxels = dims.count();

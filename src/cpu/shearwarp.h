@@ -30,7 +30,8 @@
 // Parallel over intermediate scanlines; each scanline is computed on its own, so the
 // image does not depend on the thread count.
 //
-// RenderStats: setup_ms = RLE build (0 when cached) + per-view tables, render_ms =
+// RenderStats: setup_ms = RLE build (0 when cached; with the voxel field of shearwarp_rle.h
+// when that is built, once per volume and gradients) + per-view tables, render_ms =
 // composite + warp, samples = voxel samples composited, rays = voxels in the volume (so
 // samples / rays is the fraction of voxels processed, vvis manual 6.3),
 // rays_terminated = intermediate pixels that reached the termination threshold,
@@ -59,15 +60,17 @@ struct ShearWarpFrame {
     int intermediate_width = 0, intermediate_height = 0;
     bool rle_built = false;  // built this frame (not from the cache)
     double rle_build_ms = 0, composite_ms = 0, warp_ms = 0;
-    int64_t voxels = 0;   // in the volume
-    int64_t samples = 0;  // composited
-    int64_t encoded = 0;  // samples in runs (cells or voxels)
+    double voxels_ms = 0;  // the voxel field (shearwarp_rle.h SwVoxels), when built this frame
+    int64_t voxels = 0;    // in the volume
+    int64_t samples = 0;   // composited
+    int64_t encoded = 0;   // samples in runs (cells or voxels)
     double fraction_processed() const {
         return voxels > 0 ? double(samples) / double(voxels) : 0.0;
     }
 };
 
 struct ShearWarpEncoding;  // shearwarp_rle.h
+struct SwVoxels;           // shearwarp_rle.h
 
 class ShearWarpRenderer : public Renderer {
   public:
@@ -83,6 +86,9 @@ class ShearWarpRenderer : public Renderer {
     // The encoding for (axis, nearest or linear), built if needed: for tests and benches.
     std::shared_ptr<const ShearWarpEncoding> encoding(const Scene& scene, int axis, bool linear,
                                                       bool* built = nullptr);
+    // The voxel field the encodings were built from (null: none, as without gradients or
+    // where 8 bytes per voxel would take more than a quarter of the available memory).
+    std::shared_ptr<const SwVoxels> voxel_field() const { return voxels_; }
 
   private:
     ShearWarpOptions options_;
@@ -94,6 +100,12 @@ class ShearWarpRenderer : public Renderer {
     const void* cache_gradients_ = nullptr;
     std::weak_ptr<const Classification> cache_owner_;
     std::shared_ptr<const ShearWarpEncoding> cache_[3][2];
+    // The voxel field outlives TF changes: key (volume, gradients).
+    std::shared_ptr<const SwVoxels> voxels_;
+    const void* voxels_volume_ = nullptr;
+    std::weak_ptr<const GradientField> voxels_gradients_;
+    double voxels_ms_ = 0;  // built by the last encoding() call
+    const SwVoxels* voxel_field_for(const Scene& scene);
 };
 
 }  // namespace vvis

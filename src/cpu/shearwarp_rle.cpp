@@ -51,27 +51,24 @@ inline int round_away(double q) {
     return q >= 0 ? int(q + 0.5) : -int(0.5 - q);
 }
 
-// One slice's material-table bins on the padded (nu+1) x (nv+1) grid (pass 1), and the
-// addressing of its gradients for quantise (both passes). Gradients are quantised in pass
-// 1 only where the TF has gradient bins; the samples themselves are made in pass 2, only
-// for what the runs store.
+// One slice's material-table bins on the padded (nu+1) x (nv+1) grid (pass 1), with the
+// scratch of plan_slice. Gradient bins only where the TF has them.
 struct Plane {
     std::vector<uint16_t> density_bin, gradient_bin;
     std::vector<uint8_t> keep;  // scratch of plan_slice
     std::vector<SwRun> runs;    // scratch of plan_slice
-    const float3* gradient = nullptr;
-    double inv_gmax = 0;  // 32767 / max gradient length
-    size_t base = 0, su = 0, sv = 0;
-    int nu = 0, nv = 0;
-    void quantise(int v, int u, SwSample* s) const {
-        const size_t idx =
-            base + size_t(std::min(v, nv - 1)) * sv + size_t(std::min(u, nu - 1)) * su;
-        const float3& g = gradient[idx];
-        const double q[3] = {g.x * inv_gmax, g.y * inv_gmax, g.z * inv_gmax};
-        for (int a = 0; a < 3; ++a)
-            s->g[a] = int16_t(round_away(std::clamp(q[a], -32767.0, 32767.0)));
-    }
 };
+
+// The quantised gradient of a voxel: g / max length * 32767, rounded half away from zero
+// as round_away, without its branch (q - 0.5 is exactly -(0.5 - q), and a truncation of a
+// negation is the negation of the truncation), so the loops over voxels vectorise.
+inline void quantise_gradient(const float3& g, double inv_gmax, SwSample* s) {
+    const double q[3] = {g.x * inv_gmax, g.y * inv_gmax, g.z * inv_gmax};
+    for (int a = 0; a < 3; ++a) {
+        const double c = std::clamp(q[a], -32767.0, 32767.0);
+        s->g[a] = int16_t(int(c + std::copysign(0.5, c)));
+    }
+}
 
 // Per stored value of 8- and 16-bit data: the quantised density and its density bin, so
 // each voxel costs one lookup (the same values as computing them per voxel).
@@ -88,44 +85,76 @@ size_t lut_key(T value) {
 }
 
 template <class T>
-DensityLut density_lut(const Volume& volume, const MaterialTable& table) {
+DensityLut density_lut(const Volume& volume, const MaterialTable* table) {
     DensityLut lut;
     if constexpr (std::is_integral_v<T> && sizeof(T) <= 2) {
         const size_t n = size_t(1) << (8 * sizeof(T));
         lut.density.resize(n);
-        lut.bin.resize(n);
+        if (table) lut.bin.resize(n);
         const double scale = volume.density_scale(), offset = volume.density_offset();
         for (size_t k = 0; k < n; ++k) {
             const T value = T(std::is_signed_v<T> ? int64_t(k) - int64_t(n / 2) : int64_t(k));
             const size_t at = size_t(std::make_unsigned_t<T>(value));
             const double density = density_of(value, scale, offset);
             lut.density[at] = uint16_t(std::lround(density * 65535.0));
-            lut.bin[at] = uint16_t(table.density_bin(float(lut.density[at]) * (1.0f / 65535.0f)));
+            if (table)
+                lut.bin[at] =
+                    uint16_t(table->density_bin(float(lut.density[at]) * (1.0f / 65535.0f)));
         }
     }
     return lut;
 }
 
+// Quantised samples of the voxels, as the encodings store them: density round(density *
+// 65535) (through the LUT for 8- and 16-bit data), gradient as quantise_gradient (0 without
+// gradients). One definition for the voxel field and for encodings built without it.
+template <class T>
+struct Quantiser {
+    const T* voxels = nullptr;
+    const DensityLut* lut = nullptr;
+    double scale = 1, offset = 0;
+    const float3* gradient = nullptr;  // null: no gradients
+    double inv_gmax = 0;               // 32767 / max gradient length
+    Quantiser(const Volume& volume, const GradientField* gradients, const T* v, const DensityLut& l)
+        : voxels(v), lut(&l), scale(volume.density_scale()), offset(volume.density_offset()) {
+        if (gradients && !gradients->empty()) {
+            gradient = gradients->gradient.data();
+            inv_gmax = gradients->max_length > 0 ? 32767.0 / gradients->max_length : 0.0;
+        }
+    }
+    uint16_t density(size_t idx) const {
+        if (!lut->density.empty()) return lut->density[lut_key(voxels[idx])];
+        return uint16_t(round_away(density_of(voxels[idx], scale, offset) * 65535.0));
+    }
+    SwSample at(size_t idx) const {
+        SwSample s{};
+        s.density = density(idx);
+        if (gradient) quantise_gradient(gradient[idx], inv_gmax, &s);
+        return s;
+    }
+};
+
+// The voxel field's samples [b, e) (compiled for x86-64-v3 and the baseline).
+template <class T>
+VVIS_CPU_CLONES __attribute__((flatten)) void quantise_voxels(const Quantiser<T>& quantiser,
+                                                              size_t b, size_t e, SwSample* out) {
+    for (size_t i = b; i != e; ++i) out[i] = quantiser.at(i);
+}
+
+// A slice's bins (pass 1): the density bin through the LUT where there is one, else from
+// the quantised density; gradient bins, where the TF has them, from the quantised gradient.
+// Both from the voxel field where there is one (the same values).
 template <class T>
 VVIS_CPU_CLONES __attribute__((flatten)) void gather_plane(
-    const Volume& volume, const GradientField* gradients, const MaterialTable& table,
-    const DensityLut& lut, const ShearWarpEncoding& e, const T* voxels, int64_t w, Plane* plane) {
+    const Volume& volume, const MaterialTable& table, const Quantiser<T>& quantiser,
+    const SwSample* field, const ShearWarpEncoding& e, int64_t w, Plane* plane) {
     const Dims d = volume.dims();
     const int64_t stride[3] = {1, d.x, d.x * d.y};
-    const double scale = volume.density_scale(), offset = volume.density_offset();
-    const double inv_gmax =
-        gradients && gradients->max_length > 0 ? 32767.0 / gradients->max_length : 0.0;
     const bool by_gradient = table.gradient_bins() > 1;
+    const bool lut = !quantiser.lut->bin.empty();
     const size_t row = size_t(e.nu + 1);
     plane->density_bin.resize(row * size_t(e.nv + 1));
     if (by_gradient) plane->gradient_bin.resize(plane->density_bin.size());
-    if (e.gradients) {
-        plane->gradient = gradients->gradient.data();
-        plane->inv_gmax = inv_gmax;
-        plane->base = size_t(w * stride[e.axis]);
-        plane->su = size_t(stride[e.axis_u]), plane->sv = size_t(stride[e.axis_v]);
-        plane->nu = e.nu, plane->nv = e.nv;
-    }
     for (int64_t v = 0; v <= e.nv; ++v) {
         const int64_t vc = std::min<int64_t>(v, e.nv - 1);
         const size_t base = size_t(w * stride[e.axis] + vc * stride[e.axis_v]);
@@ -133,22 +162,23 @@ VVIS_CPU_CLONES __attribute__((flatten)) void gather_plane(
         for (int64_t u = 0; u <= e.nu; ++u) {
             const size_t idx = base + size_t(std::min<int64_t>(u, e.nu - 1)) * su;
             const size_t at = size_t(v) * row + size_t(u);
+            if (lut && !by_gradient) {  // the common case: one byte or two per voxel
+                plane->density_bin[at] = quantiser.lut->bin[lut_key(quantiser.voxels[idx])];
+                continue;
+            }
             SwSample s{};
-            if (!lut.density.empty()) {
-                plane->density_bin[at] = lut.bin[lut_key(voxels[idx])];
-            } else {
-                const double density = density_of(voxels[idx], scale, offset);
-                s.density = uint16_t(round_away(density * 65535.0));
-                plane->density_bin[at] =
-                    uint16_t(table.density_bin(float(s.density) * (1.0f / 65535.0f)));
-            }
+            if (field)
+                s = field[idx];
+            else if (by_gradient)
+                s = quantiser.at(idx);
+            else
+                s.density = quantiser.density(idx);
+            plane->density_bin[at] =
+                lut ? quantiser.lut->bin[lut_key(quantiser.voxels[idx])]
+                    : uint16_t(table.density_bin(float(s.density) * (1.0f / 65535.0f)));
             if (!by_gradient) continue;  // gradient bins all 0: not stored
-            float length = 0;
-            if (e.gradients) {
-                plane->quantise(int(v), int(u), &s);
-                const float gx = s.g[0], gy = s.g[1], gz = s.g[2];
-                length = std::sqrt(gx * gx + gy * gy + gz * gz) * (1.0f / 32767.0f);
-            }
+            const float gx = s.g[0], gy = s.g[1], gz = s.g[2];
+            const float length = std::sqrt(gx * gx + gy * gy + gz * gz) * (1.0f / 32767.0f);
             plane->gradient_bin[at] = uint16_t(table.gradient_bin(length));
         }
     }
@@ -257,8 +287,27 @@ VVIS_CPU_CLONES __attribute__((flatten)) void fill_slice(const ShearWarpEncoding
 
 }  // namespace
 
+SwVoxels build_shearwarp_voxels(const Volume& volume, const GradientField* gradients) {
+    const auto start = std::chrono::steady_clock::now();
+    SwVoxels field;
+    field.samples.resize(size_t(volume.dims().count()));
+    visit_voxels(volume, [&](const auto* voxels) {
+        using T = std::remove_cv_t<std::remove_pointer_t<decltype(voxels)>>;
+        const DensityLut lut = density_lut<T>(volume, nullptr);
+        const Quantiser<T> quantiser(volume, gradients, voxels, lut);
+        SwSample* out = field.samples.data();
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, field.samples.size(), size_t(1) << 16),
+                          [&](const tbb::blocked_range<size_t>& r) {
+                              quantise_voxels(quantiser, r.begin(), r.end(), out);
+                          });
+    });
+    field.build_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    return field;
+}
+
 ShearWarpEncoding build_shearwarp_encoding(const Scene& scene, int axis, bool linear,
-                                           double min_opacity) {
+                                           double min_opacity, const SwVoxels* voxel_field) {
     const auto start = std::chrono::steady_clock::now();
     const Volume& volume = *scene.volume;
     const MaterialTable& table = scene.classification->materials();
@@ -274,16 +323,21 @@ ShearWarpEncoding build_shearwarp_encoding(const Scene& scene, int axis, bool li
     e.slices.resize(size_t(e.nw));
     const SwRelevance relevance(table, volume.spacing().x, min_opacity);
     const bool by_gradient = table.gradient_bins() > 1;
+    const SwSample* field =
+        voxel_field && voxel_field->samples.size() == size_t(volume.dims().count())
+            ? voxel_field->samples.data()
+            : nullptr;
     std::atomic<int64_t> encoded{0};
     visit_voxels(volume, [&](const auto* voxels) {
         using T = std::remove_cv_t<std::remove_pointer_t<decltype(voxels)>>;
-        const DensityLut lut = density_lut<T>(volume, table);
+        const DensityLut lut = density_lut<T>(volume, &table);
+        const Quantiser<T> quantiser(volume, scene.gradients.get(), voxels, lut);
         // Pass 1: runs and sample counts per slice.
         tbb::parallel_for(tbb::blocked_range<int>(0, e.nw), [&](const tbb::blocked_range<int>& r) {
             Plane plane;
             int64_t count = 0;
             for (int w = r.begin(); w != r.end(); ++w) {
-                gather_plane(volume, scene.gradients.get(), table, lut, e, voxels, w, &plane);
+                gather_plane(volume, table, quantiser, field, e, w, &plane);
                 SwSlice& slice = e.slices[size_t(w)];
                 plan_slice(e, relevance, by_gradient, plane, &slice);
                 for (const SwRun& run : slice.runs) count += run.length;
@@ -294,36 +348,19 @@ ShearWarpEncoding build_shearwarp_encoding(const Scene& scene, int axis, bool li
         for (int w = 0; w < e.nw; ++w)
             first[size_t(w) + 1] = first[size_t(w)] + e.slices[size_t(w)].sample_count;
         e.samples.resize(size_t(first.back()));  // default-initialised: every sample is written
-        // Pass 2: the samples, computed only where runs store them.
+        // Pass 2: the samples, copied from the voxel field or quantised where runs store them.
         const Dims d = volume.dims();
         const int64_t stride[3] = {1, d.x, d.x * d.y};
         const size_t su = size_t(stride[e.axis_u]), sv = size_t(stride[e.axis_v]);
-        const double scale = volume.density_scale(), offset = volume.density_offset();
-        const GradientField* gradients = scene.gradients.get();
-        const double inv_gmax =
-            gradients && gradients->max_length > 0 ? 32767.0 / gradients->max_length : 0.0;
         tbb::parallel_for(tbb::blocked_range<int>(0, e.nw), [&](const tbb::blocked_range<int>& r) {
             for (int w = r.begin(); w != r.end(); ++w) {
                 SwSlice& slice = e.slices[size_t(w)];
                 if (slice.sample_count == 0) continue;
                 const size_t base = size_t(w * stride[e.axis]);
-                Plane addressing;  // for quantise only
-                if (e.gradients) {
-                    addressing.gradient = gradients->gradient.data();
-                    addressing.inv_gmax = inv_gmax;
-                    addressing.base = base, addressing.su = su, addressing.sv = sv;
-                    addressing.nu = e.nu, addressing.nv = e.nv;
-                }
                 const auto sample = [&](int v, int u, SwSample* s) {
                     const size_t idx = base + size_t(std::min(v, e.nv - 1)) * sv +
                                        size_t(std::min(u, e.nu - 1)) * su;
-                    if (!lut.density.empty())
-                        s->density = lut.density[lut_key(voxels[idx])];
-                    else
-                        s->density =
-                            uint16_t(round_away(density_of(voxels[idx], scale, offset) * 65535.0));
-                    s->g[0] = s->g[1] = s->g[2] = 0;
-                    if (e.gradients) addressing.quantise(v, u, s);
+                    *s = field ? field[idx] : quantiser.at(idx);
                 };
                 fill_slice(e, sample, first[size_t(w)], e.samples.data() + first[size_t(w)],
                            &slice);

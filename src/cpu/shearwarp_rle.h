@@ -85,13 +85,26 @@ struct ShearWarpEncoding {
     size_t byte_count() const;
 };
 
+// The volume's voxels as quantised samples (x fastest), what the encodings' samples are
+// copied from: it depends on the volume and its gradients only, so after a TF edit the
+// encodings are rebuilt from it without reading and quantising the float gradients again
+// (as VolPack classifies from the raw voxels that vpVolumeNormals makes once per volume).
+// 8 bytes per voxel.
+struct SwVoxels {
+    LargeVector<SwSample> samples;
+    double build_ms = 0;
+};
+SwVoxels build_shearwarp_voxels(const Volume& volume, const GradientField* gradients);
+
 // Builds the encoding for one axis (parallel over slices; the result does not depend on
 // the thread count). 8- and 16-bit data go through a per-value table of quantised density
 // and density bin; where the TF ignores the gradient length, gradients are quantised only
 // for the samples stored in runs. Two passes over the slices: the runs and their sample
 // counts, then (the samples buffer allocated once at its exact size) the samples.
+// With voxels (built from scene's volume and gradients), samples and bins are read from
+// it; the encoding is the same either way.
 ShearWarpEncoding build_shearwarp_encoding(const Scene& scene, int axis, bool linear,
-                                           double min_opacity);
+                                           double min_opacity, const SwVoxels* voxels = nullptr);
 
 // The in-slice axes of a principal axis: x -> (y, z), y -> (x, z), z -> (x, y).
 inline void shearwarp_slice_axes(int axis, int* u, int* v) {

@@ -47,7 +47,7 @@ class SwFootprint {
 // (as in the ray casters). Every pixel of image is written, so it may come uninitialised.
 // Parallel over output rows; the result does not depend on the thread count.
 void sw_warp(const SwFactor& f, const Camera& camera, const double box_max[3],
-             const double spacing[3], const float* inter,
-             const std::vector<int>& cover, Image* image);
+             const double spacing[3], const float* inter, const std::vector<int>& cover,
+             Image* image);
 
 }  // namespace vvis
