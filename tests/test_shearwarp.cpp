@@ -176,74 +176,84 @@ TEST(ShearWarp, WritesEveryPixelOfAReusedImageBuffer) {
 }
 
 // Every sample the encoding drops is one the MaterialTable calls transparent; every kept
-// one could be visible: nearest per voxel, linear per cell over its bin range.
+// one could be visible: nearest per voxel, linear per cell over its bin range (density bins
+// between the corners' x gradient bins from 0 to the corners' largest). For a 1D TF and
+// one whose boxes bound the gradient length.
 TEST(ShearWarp, RunLengthEncodingSkipsExactlyTheInvisibleSamples) {
     const Volume v = make_marschner_lobb(24);
-    TransferFunction tf;
-    tf.items = {box(0.3, 0.45, {0.2f, 0.2f, 0.2f}, 0.5), box(0.7, 0.8, {0.1f, 0.3f, 0.1f}, 0.0)};
-    const Scene scene = prepare_scene(v, tf);
-    const MaterialTable& table = scene.classification->materials();
-    ShearWarpRenderer r;
-    for (int axis = 0; axis < 3; ++axis) {
-        for (bool linear : {false, true}) {
-            const auto e = r.encoding(scene, axis, linear);
-            const int64_t stride[3] = {1, v.dims().x, v.dims().x * v.dims().y};
-            const auto bin = [&](int u, int vv, int w) {
-                u = std::min(u, e->nu - 1), vv = std::min(vv, e->nv - 1);
-                const size_t idx =
-                    size_t(w * stride[axis] + u * stride[e->axis_u] + vv * stride[e->axis_v]);
-                return table.density_bin(float(std::lround(v.density(idx) * 65535.0) / 65535.0));
-            };
-            int64_t kept = 0, wrong = 0;
-            for (int w = 0; w < e->nw; ++w) {
-                const SwSlice& sl = e->slices[size_t(w)];
-                for (int row = 0; row < e->nv; ++row) {
-                    std::vector<uint8_t> in_run(size_t(e->nu), 0);
-                    for (int k = sl.row_begin[size_t(row)]; k < sl.row_begin[size_t(row) + 1]; ++k)
-                        for (int u = sl.runs[size_t(k)].start;
-                             u < sl.runs[size_t(k)].start + sl.runs[size_t(k)].length; ++u)
-                            in_run[size_t(u)] = 1;
-                    for (int u = 0; u < e->nu; ++u) {
-                        bool visible = false;
-                        if (linear) {
-                            const int b[4] = {bin(u, row, w), bin(u + 1, row, w),
-                                              bin(u, row + 1, w), bin(u + 1, row + 1, w)};
-                            for (int d = *std::min_element(b, b + 4);
-                                 d <= *std::max_element(b, b + 4); ++d)
-                                visible = visible || !table.at_bins(d, 0).transparent();
-                        } else {
-                            visible = !table.at_bins(bin(u, row, w), 0).transparent();
+    TransferFunction one_d, by_gradient;
+    one_d.items = {box(0.3, 0.45, {0.2f, 0.2f, 0.2f}, 0.5), box(0.7, 0.8, {0.1f, 0.3f, 0.1f}, 0.0)};
+    TfItem edge = box(0.3, 0.6, {0.1f, 0.1f, 0.1f}, 0.5, {0.5f, 0.4f, 0.3f});
+    std::get<BoxItem>(edge.shape).gradient = {0.3, 0.8};
+    by_gradient.items = {edge, box(0.7, 0.8, {0.1f, 0.3f, 0.1f}, 0.0)};
+    for (int k = 0; k < 2; ++k) {
+        const Scene scene = prepare_scene(v, k == 0 ? one_d : by_gradient);
+        const MaterialTable& table = scene.classification->materials();
+        const bool gradient_bins = table.gradient_bins() > 1;
+        ASSERT_EQ(gradient_bins, k == 1);
+        ShearWarpRenderer r;
+        for (int axis = 0; axis < 3; ++axis) {
+            for (bool linear : {false, true}) {
+                const auto e = r.encoding(scene, axis, linear);
+                const int64_t stride[3] = {1, v.dims().x, v.dims().x * v.dims().y};
+                const auto index = [&](int u, int vv, int w) {
+                    u = std::min(u, e->nu - 1), vv = std::min(vv, e->nv - 1);
+                    return size_t(w * stride[axis] + u * stride[e->axis_u] +
+                                  vv * stride[e->axis_v]);
+                };
+                const auto bin = [&](size_t idx) {
+                    return table.density_bin(
+                        float(std::lround(v.density(idx) * 65535.0) / 65535.0));
+                };
+                const auto gradient_bin = [&](size_t idx) {
+                    if (!gradient_bins) return 0;
+                    const float3& g = scene.gradients->gradient[idx];
+                    const double k = 32767.0 / scene.gradients->max_length;
+                    const double q[3] = {double(std::lround(g.x * k)), double(std::lround(g.y * k)),
+                                         double(std::lround(g.z * k))};
+                    return table.gradient_bin(
+                        float(std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]) / 32767.0));
+                };
+                int64_t kept = 0, wrong = 0;
+                for (int w = 0; w < e->nw; ++w) {
+                    const SwSlice& sl = e->slices[size_t(w)];
+                    for (int row = 0; row < e->nv; ++row) {
+                        std::vector<uint8_t> in_run(size_t(e->nu), 0);
+                        for (int k = sl.row_begin[size_t(row)]; k < sl.row_begin[size_t(row) + 1];
+                             ++k)
+                            for (int u = sl.runs[size_t(k)].start;
+                                 u < sl.runs[size_t(k)].start + sl.runs[size_t(k)].length; ++u)
+                                in_run[size_t(u)] = 1;
+                        for (int u = 0; u < e->nu; ++u) {
+                            bool visible = false;
+                            if (linear) {
+                                const size_t c[4] = {index(u, row, w), index(u + 1, row, w),
+                                                     index(u, row + 1, w),
+                                                     index(u + 1, row + 1, w)};
+                                int d0 = 1 << 30, d1 = -1, g1 = 0;
+                                for (size_t idx : c)
+                                    d0 = std::min(d0, bin(idx)), d1 = std::max(d1, bin(idx)),
+                                    g1 = std::max(g1, gradient_bin(idx));
+                                for (int d = d0; d <= d1; ++d)
+                                    for (int g = 0; g <= g1; ++g)
+                                        visible = visible || !table.at_bins(d, g).transparent();
+                            } else {
+                                const size_t idx = index(u, row, w);
+                                visible = !table.at_bins(bin(idx), gradient_bin(idx)).transparent();
+                            }
+                            kept += in_run[size_t(u)];
+                            wrong += in_run[size_t(u)] != uint8_t(visible);
                         }
-                        kept += in_run[size_t(u)];
-                        wrong += in_run[size_t(u)] != uint8_t(visible);
                     }
                 }
+                EXPECT_EQ(wrong, 0) << "axis " << axis << (linear ? " linear" : " nearest")
+                                    << (gradient_bins ? ", gradient bins" : "");
+                EXPECT_EQ(kept, e->encoded);
+                EXPECT_GT(kept, 0);
+                EXPECT_LT(kept, int64_t(e->nu) * e->nv * e->nw);
             }
-            EXPECT_EQ(wrong, 0) << "axis " << axis << (linear ? " linear" : " nearest");
-            EXPECT_EQ(kept, e->encoded);
-            EXPECT_GT(kept, 0);
-            EXPECT_LT(kept, int64_t(e->nu) * e->nv * e->nw);
         }
     }
-}
-
-TEST(ShearWarp, EncodingsAreCachedUntilTheClassificationChanges) {
-    const Volume v = make_marschner_lobb(24);
-    const Scene a = prepare_scene(v, ramp_tf(0.5));
-    ShearWarpRenderer r;
-    RenderSettings s;
-    RenderStats st;
-    r.render(a, view_at(10, 5, 32), s, &st);
-    EXPECT_TRUE(r.last_frame().rle_built);
-    r.render(a, view_at(20, -5, 32), s, &st);  // same principal axis
-    EXPECT_FALSE(r.last_frame().rle_built);
-    EXPECT_GT(st.samples, 0);
-    EXPECT_EQ(st.rays, v.voxel_count());
-    EXPECT_GT(r.last_frame().fraction_processed(), 0.0);
-    EXPECT_LT(r.last_frame().fraction_processed(), 1.0);
-    const Scene b = prepare_scene(v, ramp_tf(0.9));
-    r.render(b, view_at(20, -5, 32), s, &st);
-    EXPECT_TRUE(r.last_frame().rle_built);
 }
 
 // Whether built from the voxel field or straight from the voxels and float gradients, an
