@@ -52,7 +52,7 @@ int main(int argc, char** argv) {
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--runs" && i + 1 < argc)
-            runs = std::max(1, std::atoi(argv[++i]));
+            runs = std::max(1, bench::parse_int(argv[++i], "--runs"));
         else {
             std::fprintf(stderr, "usage: %s [--runs R]\n", argv[0]);
             return 2;

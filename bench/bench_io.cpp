@@ -37,9 +37,9 @@ int main(int argc, char** argv) {
         const std::string a = argv[i];
         const bool has_value = i + 1 < argc;
         if (a == "--size" && has_value)
-            size = std::atoi(argv[++i]);
+            size = vvis::bench::parse_int(argv[++i], "--size");
         else if (a == "--runs" && has_value)
-            runs = std::atoi(argv[++i]);
+            runs = vvis::bench::parse_int(argv[++i], "--runs");
         else if (a == "--dir" && has_value)
             dir = argv[++i];
         else if (a == "--csv" && has_value)

@@ -59,7 +59,7 @@ int main(int argc, char** argv) {
         } else if (i + 1 < argc && a == "--steps") {
             steps.clear();
             for (const std::string& t : bench::split_list(argv[++i]))
-                steps.push_back(std::atof(t.c_str()));
+                steps.push_back(bench::parse_number(t, "--steps"));
         } else if (i + 1 < argc && a == "--cases") {
             const std::vector<std::string> names = bench::split_list(argv[++i]);
             with_ml = std::find(names.begin(), names.end(), "ml") != names.end();

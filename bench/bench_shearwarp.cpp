@@ -134,7 +134,7 @@ int main(int argc, char** argv) {
     const auto int_list = [&](const char* text) {
         std::vector<int> out;
         for (const std::string& item : bench::split_list(text)) {
-            const int n = std::atoi(item.c_str());
+            const int n = bench::parse_int(item, "--scales/--threads");
             if (n < 1 || n > 8) lists_ok = false;
             out.push_back(n);
         }

@@ -3,7 +3,9 @@
 #pragma once
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
@@ -27,6 +29,30 @@ inline double median_ms(int runs, const std::function<void()>& work) {
     std::sort(ms.begin(), ms.end());
     const size_t n = ms.size();
     return n % 2 ? ms[n / 2] : 0.5 * (ms[n / 2 - 1] + ms[n / 2]);
+}
+
+// An option's value as a whole integer (or number); anything else, such as "8x" or "",
+// is a message naming the option and exit status 2, never a silent 0.
+inline int parse_int(const std::string& text, const char* option) {
+    char* end = nullptr;
+    errno = 0;
+    const long n = std::strtol(text.c_str(), &end, 10);
+    if (text.empty() || *end != 0 || errno != 0 || n < -(1L << 30) || n > (1L << 30)) {
+        std::fprintf(stderr, "%s: expected an integer, got '%s'\n", option, text.c_str());
+        std::exit(2);
+    }
+    return int(n);
+}
+
+inline double parse_number(const std::string& text, const char* option) {
+    char* end = nullptr;
+    errno = 0;
+    const double x = std::strtod(text.c_str(), &end);
+    if (text.empty() || *end != 0 || errno != 0 || !std::isfinite(x)) {
+        std::fprintf(stderr, "%s: expected a number, got '%s'\n", option, text.c_str());
+        std::exit(2);
+    }
+    return x;
 }
 
 // Splits "a,b,c" into its non-empty parts.
@@ -61,11 +87,11 @@ inline bool parse_render_bench_options(int argc, char** argv, bool with_out,
         const std::string a = argv[i];
         const bool v = i + 1 < argc;
         if (a == "--size" && v)
-            o->size = std::atoi(argv[++i]);
+            o->size = parse_int(argv[++i], "--size");
         else if (a == "--views" && v)
-            o->views = std::atoi(argv[++i]);
+            o->views = parse_int(argv[++i], "--views");
         else if (a == "--runs" && v)
-            o->runs = std::atoi(argv[++i]);
+            o->runs = parse_int(argv[++i], "--runs");
         else if (a == "--sample" && v)
             o->sample = argv[++i];
         else if (with_out && a == "--out" && v)
