@@ -175,22 +175,39 @@ TEST(ShearWarp, WritesEveryPixelOfAReusedImageBuffer) {
     }
 }
 
+// Marschner-Lobb as int16 with values from -16384: signed keys wrap (lut_key), so the
+// encoding's min/max over stored values is checked where the order of values and keys differ.
+Volume signed_marschner_lobb(int n) {
+    const Volume ml = make_marschner_lobb(n, VoxelType::Int16);
+    Volume v(ml.dims(), VoxelType::Int16, ml.spacing());
+    for (size_t i = 0; i < size_t(ml.voxel_count()); ++i)
+        v.voxels<int16_t>()[i] = int16_t(ml.voxels<int16_t>()[i] - 16384);
+    v.update_value_range();
+    return v;
+}
+
 // Every sample the encoding drops is one the MaterialTable calls transparent; every kept
 // one could be visible: nearest per voxel, linear per cell over its bin range (density bins
-// between the corners' x gradient bins from 0 to the corners' largest). For a 1D TF and
-// one whose boxes bound the gradient length.
+// between the corners' x gradient bins from 0 to the corners' largest). For a 1D TF on
+// every voxel type (8- and 16-bit data take the encoder's path over stored values), and a
+// TF whose boxes bound the gradient length.
 TEST(ShearWarp, RunLengthEncodingSkipsExactlyTheInvisibleSamples) {
-    const Volume v = make_marschner_lobb(24);
     TransferFunction one_d, by_gradient;
     one_d.items = {box(0.3, 0.45, {0.2f, 0.2f, 0.2f}, 0.5), box(0.7, 0.8, {0.1f, 0.3f, 0.1f}, 0.0)};
     TfItem edge = box(0.3, 0.6, {0.1f, 0.1f, 0.1f}, 0.5, {0.5f, 0.4f, 0.3f});
     std::get<BoxItem>(edge.shape).gradient = {0.3, 0.8};
     by_gradient.items = {edge, box(0.7, 0.8, {0.1f, 0.3f, 0.1f}, 0.0)};
-    for (int k = 0; k < 2; ++k) {
-        const Scene scene = prepare_scene(v, k == 0 ? one_d : by_gradient);
+    const Volume volumes[] = {make_marschner_lobb(24), make_marschner_lobb(24, VoxelType::UInt16),
+                              signed_marschner_lobb(24),
+                              make_marschner_lobb(24, VoxelType::Float32)};
+    ASSERT_LT(volumes[2].value_min(), -10000);
+    for (int k = 0; k < 5; ++k) {
+        const Volume& v = volumes[k < 4 ? k : 0];
+        SCOPED_TRACE(std::string(voxel_type_name(v.type())) + (k == 4 ? ", gradient bins" : ""));
+        const Scene scene = prepare_scene(v, k < 4 ? one_d : by_gradient);
         const MaterialTable& table = scene.classification->materials();
         const bool gradient_bins = table.gradient_bins() > 1;
-        ASSERT_EQ(gradient_bins, k == 1);
+        ASSERT_EQ(gradient_bins, k == 4);
         ShearWarpRenderer r;
         for (int axis = 0; axis < 3; ++axis) {
             for (bool linear : {false, true}) {
@@ -254,6 +271,25 @@ TEST(ShearWarp, RunLengthEncodingSkipsExactlyTheInvisibleSamples) {
             }
         }
     }
+}
+
+TEST(ShearWarp, EncodingsAreCachedUntilTheClassificationChanges) {
+    const Volume v = make_marschner_lobb(24);
+    const Scene a = prepare_scene(v, ramp_tf(0.5));
+    ShearWarpRenderer r;
+    RenderSettings s;
+    RenderStats st;
+    r.render(a, view_at(10, 5, 32), s, &st);
+    EXPECT_TRUE(r.last_frame().rle_built);
+    r.render(a, view_at(20, -5, 32), s, &st);  // same principal axis
+    EXPECT_FALSE(r.last_frame().rle_built);
+    EXPECT_GT(st.samples, 0);
+    EXPECT_EQ(st.rays, v.voxel_count());
+    EXPECT_GT(r.last_frame().fraction_processed(), 0.0);
+    EXPECT_LT(r.last_frame().fraction_processed(), 1.0);
+    const Scene b = prepare_scene(v, ramp_tf(0.9));
+    r.render(b, view_at(20, -5, 32), s, &st);
+    EXPECT_TRUE(r.last_frame().rle_built);
 }
 
 // Whether built from the voxel field or straight from the voxels and float gradients, an

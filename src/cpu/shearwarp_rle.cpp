@@ -184,68 +184,184 @@ VVIS_CPU_CLONES __attribute__((flatten)) void gather_plane(
     }
 }
 
-// Pass 1 of a slice: the kept cells (or voxels) of every row, and from them the runs and
-// row_begin, run.data counting from the slice's first sample.
-// Compiled for x86-64-v3 and the baseline (core/cpu_dispatch.h), everything inlined.
-VVIS_CPU_CLONES __attribute__((flatten)) void plan_slice(const ShearWarpEncoding& e,
-                                                         const SwRelevance& relevance,
-                                                         bool by_gradient, Plane& p,
-                                                         SwSlice* slice) {
-    const size_t row = size_t(e.nu + 1);
-    // linear: cell rows 0..nv-1 and cells 0..nu-1 (the last ones reach into the padding,
-    // used only where the sample sits exactly on the border voxel).
-    const int rows = e.nv, cols = e.nu;
-    slice->row_begin.assign(size_t(rows) + 1, 0);
-    // keep: the kept cells of one row, then a 0 sentinel.
-    p.keep.assign(size_t(cols + 1), 0);
-    uint8_t* keep = p.keep.data();
-    p.runs.clear();
-    int64_t samples = 0;
-    for (int v = 0; v < rows; ++v) {
+// ValueKeep's tables per stored value (lut_key), for 8- and 16-bit data under a TF without
+// gradient bins whose density bin is non-decreasing in the stored value; empty otherwise.
+struct ValueTables {
+    std::vector<uint16_t> bin, first_relevant;
+    std::vector<uint8_t> relevant;
+};
+
+template <class T>
+ValueTables value_tables(const DensityLut& lut, const SwRelevance& relevance,
+                         const MaterialTable& table, bool by_gradient) {
+    ValueTables t;
+    if constexpr (std::is_integral_v<T> && sizeof(T) <= 2) {
+        if (by_gradient || lut.bin.empty()) return t;
+        const size_t n = lut.bin.size();
+        // The stored values in increasing order (signed: from the most negative).
+        int last = -1;
+        for (size_t k = 0; k < n; ++k) {
+            const T value = T(std::is_signed_v<T> ? int64_t(k) - int64_t(n / 2) : int64_t(k));
+            const int b = lut.bin[lut_key(value)];
+            if (b < last) return t;  // not monotonic: BinKeep's bins instead
+            last = b;
+        }
+        const int nd = table.density_bins();
+        std::vector<uint16_t> next(size_t(nd) + 1, uint16_t(nd));  // first relevant bin >= d
+        for (int db = nd - 1; db >= 0; --db)
+            next[size_t(db)] = relevance.relevant(db, 0) ? uint16_t(db) : next[size_t(db) + 1];
+        t.bin = lut.bin;
+        t.first_relevant.resize(n);
+        t.relevant.resize(n);
+        for (size_t k = 0; k < n; ++k) {
+            t.first_relevant[k] = next[lut.bin[k]];
+            t.relevant[k] = relevance.relevant(lut.bin[k], 0);
+        }
+    }
+    return t;
+}
+
+// (min, max) of two 8- or 16-bit values or bins (a - b cannot overflow) by arithmetic: for
+// std::min/max on these GCC emits branches, which the data make unpredictable (pass 1 of
+// the bundled sample: 6.8 -> 4.9 ms with this).
+inline void order(int a, int b, int* lo, int* hi) {
+    const int d = (a - b) & ((a - b) >> 31);  // min(a - b, 0)
+    *lo = b + d, *hi = a - d;
+}
+inline int lower(int a, int b) {
+    int lo, hi;
+    order(a, b, &lo, &hi);
+    return lo;
+}
+inline int upper(int a, int b) {
+    int lo, hi;
+    order(a, b, &lo, &hi);
+    return hi;
+}
+
+// The kept cells (or voxels) of row v from the slice's bins (Plane, gather_plane).
+struct BinKeep {
+    const ShearWarpEncoding& e;
+    const SwRelevance& relevance;
+    bool by_gradient;
+    const Plane& p;
+    void operator()(int v, uint8_t* keep) const {
+        const size_t row = size_t(e.nu + 1);
+        const int cols = e.nu;
         const size_t r0 = size_t(v) * row, r1 = r0 + row;
         const uint16_t *d_0 = p.density_bin.data() + r0, *d_1 = p.density_bin.data() + r1;
         if (e.linear && by_gradient) {
             const uint16_t *g_0 = p.gradient_bin.data() + r0, *g_1 = p.gradient_bin.data() + r1;
             // Cell u spans columns u and u + 1: each column's (min, max) bins are taken once.
-            int lo = std::min(d_0[0], d_1[0]), hi = std::max(d_0[0], d_1[0]);
-            int g = std::max(g_0[0], g_1[0]);
+            int lo, hi;
+            order(d_0[0], d_1[0], &lo, &hi);
+            int g = upper(g_0[0], g_1[0]);
             for (int u = 0; u < cols; ++u) {
-                const int lo1 = std::min(d_0[u + 1], d_1[u + 1]);
-                const int hi1 = std::max(d_0[u + 1], d_1[u + 1]);
-                const int g1 = std::max(g_0[u + 1], g_1[u + 1]);
+                int lo1, hi1;
+                order(d_0[u + 1], d_1[u + 1], &lo1, &hi1);
+                const int g1 = upper(g_0[u + 1], g_1[u + 1]);
                 // The interpolated gradient can be shorter than every corner's: bins from 0.
-                keep[u] =
-                    relevance.any_from_zero(std::min(lo, lo1), std::max(hi, hi1), std::max(g, g1));
+                keep[u] = relevance.any_from_zero(lower(lo, lo1), upper(hi, hi1), upper(g, g1));
                 lo = lo1, hi = hi1, g = g1;
             }
         } else if (e.linear) {
-            int lo = std::min(d_0[0], d_1[0]), hi = std::max(d_0[0], d_1[0]);
+            int lo, hi;
+            order(d_0[0], d_1[0], &lo, &hi);
             for (int u = 0; u < cols; ++u) {
-                const int lo1 = std::min(d_0[u + 1], d_1[u + 1]);
-                const int hi1 = std::max(d_0[u + 1], d_1[u + 1]);
-                keep[u] = relevance.any_from_zero(std::min(lo, lo1), std::max(hi, hi1), 0);
+                int lo1, hi1;
+                order(d_0[u + 1], d_1[u + 1], &lo1, &hi1);
+                keep[u] = relevance.any_from_zero(lower(lo, lo1), upper(hi, hi1), 0);
                 lo = lo1, hi = hi1;
             }
         } else {
             const uint16_t* g_0 = by_gradient ? p.gradient_bin.data() + r0 : nullptr;
             for (int u = 0; u < cols; ++u) keep[u] = relevance.relevant(d_0[u], g_0 ? g_0[u] : 0);
         }
-        // The runs of the row; empty stretches are passed 8 cells at a time.
+    }
+};
+
+// 8- and 16-bit data under a TF without gradient bins: the kept cells of row v straight from
+// the voxels, with no plane of bins. The density bin is non-decreasing in the stored value
+// (checked when the tables are made), so a cell's bins span [bin(min), bin(max)] of its
+// corners' values, and the cell is kept iff the first relevant bin from bin(min) is at most
+// bin(max): two lookups per cell, the same cells as BinKeep.
+template <class T>
+struct ValueKeep {
+    const ShearWarpEncoding& e;
+    const T* slice;  // the slice's first voxel
+    size_t su, sv;
+    const uint16_t* bin;        // per lut_key: density bin
+    const uint16_t* first_rel;  // per lut_key: first relevant bin >= bin (bins: none)
+    const uint8_t* relevant;    // per lut_key
+    void operator()(int v, uint8_t* keep) const { row(v, keep, bin, first_rel, relevant); }
+    // The pointers as restrict parameters: keep (uint8_t) could alias the voxels and the
+    // tables, and every store would reload them.
+    void row(int v, uint8_t* __restrict keep, const uint16_t* __restrict bins,
+             const uint16_t* __restrict first, const uint8_t* __restrict rel) const {
+        const int cols = e.nu;
+        const size_t step = su;
+        const T* __restrict r0 = slice + size_t(v) * sv;
+        if (!e.linear) {
+            for (int u = 0; u < cols; ++u) keep[u] = rel[lut_key(r0[size_t(u) * step])];
+            return;
+        }
+        const T* __restrict r1 = slice + size_t(std::min(v + 1, e.nv - 1)) * sv;
+        // Min and max over the values, not the keys (lut_key wraps signed values).
+        int lo, hi;
+        order(r0[0], r1[0], &lo, &hi);
+        for (int u = 0; u < cols; ++u) {
+            const size_t c = size_t(std::min(u + 1, cols - 1)) * step;
+            int lo1, hi1;
+            order(r0[c], r1[c], &lo1, &hi1);
+            keep[u] = first[lut_key(T(lower(lo, lo1)))] <= bins[lut_key(T(upper(hi, hi1)))];
+            lo = lo1, hi = hi1;
+        }
+    }
+};
+
+// Pass 1 of a slice: the kept cells (or voxels) of every row (keep_row(v, keep)), and from
+// them the runs and row_begin, run.data counting from the slice's first sample.
+// Compiled for x86-64-v3 and the baseline (core/cpu_dispatch.h), everything inlined.
+template <class KeepRow>
+VVIS_CPU_CLONES __attribute__((flatten)) void plan_slice(const ShearWarpEncoding& e,
+                                                         const KeepRow& keep_row, Plane& p,
+                                                         SwSlice* slice) {
+    // linear: cell rows 0..nv-1 and cells 0..nu-1 (the last ones reach into the padding,
+    // used only where the sample sits exactly on the border voxel).
+    const int rows = e.nv, cols = e.nu;
+    slice->row_begin.assign(size_t(rows) + 1, 0);
+    // keep: the kept cells of one row, then 8 zero bytes (the end of every run and word).
+    p.keep.assign(size_t(cols + 8), 0);
+    uint8_t* keep = p.keep.data();
+    p.runs.clear();
+    int64_t samples = 0;
+    for (int v = 0; v < rows; ++v) {
+        keep_row(v, keep);
+        // The runs of the row, 8 cells at a time: a run starts at the first kept cell (the
+        // lowest set byte of a word, little-endian) and ends at the next one not kept, found
+        // with a count of trailing zeros rather than a branch per cell.
+        const auto word = [&](int at) {
+            uint64_t w;
+            std::memcpy(&w, keep + at, sizeof w);
+            return w;
+        };
+        constexpr uint64_t kLow = 0x0101010101010101ull;  // keep bytes are 0 or 1
         for (int u = 0; u < cols;) {
-            if (u + 8 <= cols) {
-                uint64_t eight;
-                std::memcpy(&eight, keep + u, sizeof eight);
-                if (eight == 0) {
-                    u += 8;
-                    continue;
-                }
-            }
-            if (!keep[u]) {
-                ++u;
+            const uint64_t w = word(u);
+            if (w == 0) {
+                u += 8;
                 continue;
             }
+            u += __builtin_ctzll(w) / 8;
             int end = u;
-            while (keep[end]) ++end;  // the sentinel ends the row
+            for (;;) {  // the zero padding ends the row
+                const uint64_t out = ~word(end) & kLow;
+                if (out) {
+                    end += __builtin_ctzll(out) / 8;
+                    break;
+                }
+                end += 8;
+            }
             SwRun run;
             run.start = u;
             run.length = end - u;
@@ -332,14 +448,29 @@ ShearWarpEncoding build_shearwarp_encoding(const Scene& scene, int axis, bool li
         using T = std::remove_cv_t<std::remove_pointer_t<decltype(voxels)>>;
         const DensityLut lut = density_lut<T>(volume, &table);
         const Quantiser<T> quantiser(volume, scene.gradients.get(), voxels, lut);
+        const ValueTables values = value_tables<T>(lut, relevance, table, by_gradient);
+        const Dims d = volume.dims();
+        const int64_t stride[3] = {1, d.x, d.x * d.y};
+        const size_t su = size_t(stride[e.axis_u]), sv = size_t(stride[e.axis_v]);
         // Pass 1: runs and sample counts per slice.
         tbb::parallel_for(tbb::blocked_range<int>(0, e.nw), [&](const tbb::blocked_range<int>& r) {
             Plane plane;
             int64_t count = 0;
             for (int w = r.begin(); w != r.end(); ++w) {
-                gather_plane(volume, table, quantiser, field, e, w, &plane);
                 SwSlice& slice = e.slices[size_t(w)];
-                plan_slice(e, relevance, by_gradient, plane, &slice);
+                if (!values.bin.empty()) {
+                    const ValueKeep<T> keep{e,
+                                            voxels + w * stride[e.axis],
+                                            su,
+                                            sv,
+                                            values.bin.data(),
+                                            values.first_relevant.data(),
+                                            values.relevant.data()};
+                    plan_slice(e, keep, plane, &slice);
+                } else {
+                    gather_plane(volume, table, quantiser, field, e, w, &plane);
+                    plan_slice(e, BinKeep{e, relevance, by_gradient, plane}, plane, &slice);
+                }
                 for (const SwRun& run : slice.runs) count += run.length;
             }
             encoded += count;
@@ -349,9 +480,6 @@ ShearWarpEncoding build_shearwarp_encoding(const Scene& scene, int axis, bool li
             first[size_t(w) + 1] = first[size_t(w)] + e.slices[size_t(w)].sample_count;
         e.samples.resize(size_t(first.back()));  // default-initialised: every sample is written
         // Pass 2: the samples, copied from the voxel field or quantised where runs store them.
-        const Dims d = volume.dims();
-        const int64_t stride[3] = {1, d.x, d.x * d.y};
-        const size_t su = size_t(stride[e.axis_u]), sv = size_t(stride[e.axis_v]);
         tbb::parallel_for(tbb::blocked_range<int>(0, e.nw), [&](const tbb::blocked_range<int>& r) {
             for (int w = r.begin(); w != r.end(); ++w) {
                 SwSlice& slice = e.slices[size_t(w)];
