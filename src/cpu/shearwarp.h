@@ -10,7 +10,8 @@
 //     MaterialTable: runs of samples whose material is transparent are skipped entirely.
 //     Linear (default): runs of in-slice bilinear cells whose material range is visible;
 //     nearest (the legacy vvis mode, --interp nearest): runs of visible voxels. Built only
-//     for the axis the view needs, cached until the classification or volume changes.
+//     for the axis the view needs, cached until the classification or volume changes,
+//     from a voxel field of quantised samples that outlives TF changes (SwVoxels).
 //  3. Composite slices front to back into the intermediate image, post-classified: the
 //     density and gradient are interpolated bilinearly inside the slice (= trilinear at
 //     the slice plane), classified through the MaterialTable and shaded, so every sample
@@ -21,7 +22,9 @@
 //     sample costs lookups, one square root and one division. Opaque intermediate pixels
 //     are skipped by path-compressed links per scanline (early termination); the walk over
 //     a row's runs follows those links, so runs behind opaque pixels cost an integer test,
-//     and a slice whose pixels are all opaque is not walked at all. Scanlines are
+//     and a slice whose pixels are all opaque is not walked at all. Linear rows take two
+//     passes: the walk classifies and keeps the visible samples without a branch, then
+//     those are shaded and composited (most samples of a narrow TF band are transparent). Scanlines are
 //     composited in bands of 16, slice by slice, so the runs a band needs are contiguous.
 //  4. Warp the intermediate image to the final image (make_camera: pixel for pixel the
 //     ray casters' view) with bilinear filtering (shearwarp_warp.h): the affine map is
