@@ -13,6 +13,7 @@
 #include <GLFW/glfw3.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -131,8 +132,12 @@ class ViewerScript {
             } else if (cmd == "renderer" && in >> a) {
                 v_.set_renderer(a);
             } else if (cmd == "brightness" && in >> a) {
-                const int n = std::stoi(a);
-                v_.set_brightness(a[0] == '+' || a[0] == '-' ? v_.brightness_ + n : n);
+                // An integer, or +N / -N relative to the current brightness.
+                char* end = nullptr;
+                const long n = std::strtol(a.c_str(), &end, 10);
+                if (*end != 0 || end == a.c_str() || n < -1000 || n > 1000)
+                    return fail("brightness: expected an integer or +N/-N, got '" + a + "'");
+                v_.set_brightness(a[0] == '+' || a[0] == '-' ? v_.brightness_ + int(n) : int(n));
             } else if (cmd == "drag" && in >> a >> x0 >> y0 >> x1 >> y1) {
                 int steps = 8;
                 in >> steps;

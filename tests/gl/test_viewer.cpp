@@ -109,6 +109,15 @@ TEST(Viewer, BadFilesShowAnErrorAndKeepThePreviousVolume) {
     EXPECT_GT(alpha_sum(read_image(dir.file("still.png"))), 50);
 }
 
+TEST(Viewer, ABadScriptValueNamesItsLine) {
+    if (!have_display()) GTEST_SKIP() << "no DISPLAY";
+    TempDir dir;
+    const RunResult r = run_script(dir, "wait\nbrightness 12x\nquit\n", 160, 120);
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_NE(r.output.find("line 2: brightness: expected an integer"), std::string::npos)
+        << r.output;
+}
+
 TEST(Viewer, ThousandRandomEventsDoNotCrashIt) {
     if (!have_display()) GTEST_SKIP() << "no DISPLAY";
     TempDir dir;
