@@ -51,14 +51,8 @@ class SwRelevance {
     bool relevant(int density_bin, int gradient_bin) const {
         return cell_[size_t(gradient_bin) * size_t(nd_) + size_t(density_bin)] != 0;
     }
-    // Any relevant cell in [d0, d1] x [g0, g1] (bins, inclusive)?
-    bool any(int d0, int d1, int g0, int g1) const {
-        const size_t stride = size_t(nd_ + 1);
-        const auto at = [&](int d, int g) { return sat_[size_t(g) * stride + size_t(d)]; };
-        return at(d1 + 1, g1 + 1) - at(d0, g1 + 1) - at(d1 + 1, g0) + at(d0, g0) > 0;
-    }
-
-    // any(d0, d1, 0, g1): the SAT's row 0 is all zeros, so two loads from one row.
+    // Any relevant cell in [d0, d1] x [0, g1] (bins, inclusive)? (The encodings query from
+    // gradient bin 0: the SAT's row 0 is all zeros, so two loads from one row.)
     bool any_from_zero(int d0, int d1, int g1) const {
         const int32_t* row = sat_.data() + size_t(g1 + 1) * size_t(nd_ + 1);
         return row[d1 + 1] > row[d0];
