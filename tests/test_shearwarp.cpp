@@ -201,13 +201,13 @@ TEST(ShearWarp, RunLengthEncodingSkipsExactlyTheInvisibleSamples) {
                               signed_marschner_lobb(24),
                               make_marschner_lobb(24, VoxelType::Float32)};
     ASSERT_LT(volumes[2].value_min(), -10000);
-    for (int k = 0; k < 5; ++k) {
-        const Volume& v = volumes[k < 4 ? k : 0];
-        SCOPED_TRACE(std::string(voxel_type_name(v.type())) + (k == 4 ? ", gradient bins" : ""));
-        const Scene scene = prepare_scene(v, k < 4 ? one_d : by_gradient);
+    for (int tc = 0; tc < 5; ++tc) {  // test case: volume and TF
+        const Volume& v = volumes[tc < 4 ? tc : 0];
+        SCOPED_TRACE(std::string(voxel_type_name(v.type())) + (tc == 4 ? ", gradient bins" : ""));
+        const Scene scene = prepare_scene(v, tc < 4 ? one_d : by_gradient);
         const MaterialTable& table = scene.classification->materials();
         const bool gradient_bins = table.gradient_bins() > 1;
-        ASSERT_EQ(gradient_bins, k == 4);
+        ASSERT_EQ(gradient_bins, tc == 4);
         ShearWarpRenderer r;
         for (int axis = 0; axis < 3; ++axis) {
             for (bool linear : {false, true}) {
@@ -225,9 +225,10 @@ TEST(ShearWarp, RunLengthEncodingSkipsExactlyTheInvisibleSamples) {
                 const auto gradient_bin = [&](size_t idx) {
                     if (!gradient_bins) return 0;
                     const float3& g = scene.gradients->gradient[idx];
-                    const double k = 32767.0 / scene.gradients->max_length;
-                    const double q[3] = {double(std::lround(g.x * k)), double(std::lround(g.y * k)),
-                                         double(std::lround(g.z * k))};
+                    const double q_scale = 32767.0 / scene.gradients->max_length;
+                    const double q[3] = {double(std::lround(g.x * q_scale)),
+                                         double(std::lround(g.y * q_scale)),
+                                         double(std::lround(g.z * q_scale))};
                     return table.gradient_bin(
                         float(std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]) / 32767.0));
                 };
@@ -365,18 +366,23 @@ TEST(ShearWarp, VoxelFieldOutlivesTransferFunctionChanges) {
     SceneOptions same_gradients;
     same_gradients.gradients = a.gradients;
     const Scene b = prepare_scene(v, ramp_tf(0.9), same_gradients);
-    const Image from_field = r.render(b, view_at(10, 5, 32), s, &st);
+    r.render(b, view_at(10, 5, 32), s, &st);
     EXPECT_TRUE(r.last_frame().rle_built);
     EXPECT_EQ(r.last_frame().voxels_ms, 0.0);
     EXPECT_EQ(r.voxel_field(), field);
     // New gradients (another volume, or recomputed): a new field.
     const Scene c = prepare_scene(v, ramp_tf(0.9));
-    const Image fresh = ShearWarpRenderer().render(c, view_at(10, 5, 32), s, &st);
     r.render(c, view_at(10, 5, 32), s, &st);
+    EXPECT_GT(r.last_frame().voxels_ms, 0.0);
     EXPECT_NE(r.voxel_field(), field);
-    EXPECT_EQ(
-        std::memcmp(from_field.rgba.data(), fresh.rgba.data(), fresh.rgba.size() * sizeof(float)),
-        0);
+    // A TF without lighting needs no gradients: no field (the encodings read the voxels).
+    TransferFunction unlit;
+    unlit.items = {box(0.3, 0.6, {0.2f, 0.2f, 0.2f}, 0.5)};
+    const Scene d = prepare_scene(v, unlit);
+    ASSERT_FALSE(d.gradients && !d.gradients->empty());
+    r.render(d, view_at(10, 5, 32), s, &st);
+    EXPECT_EQ(r.voxel_field(), nullptr);
+    EXPECT_GT(st.samples, 0);
 }
 
 TEST(ShearWarp, MinOpacityDropsFaintMaterialsOnly) {

@@ -395,7 +395,8 @@ std::shared_ptr<const ShearWarpEncoding> ShearWarpRenderer::encoding(const Scene
     // A new classification (TF), volume or gradient field invalidates every encoding.
     const bool same = cache_classification_ == scene.classification.get() &&
                       cache_owner_.lock() == scene.classification &&
-                      cache_volume_ == scene.volume && cache_gradients_ == scene.gradients.get();
+                      cache_volume_ == scene.volume && cache_gradients_ == scene.gradients.get() &&
+                      cache_gradients_owner_.lock() == scene.gradients;
     if (!same) {
         for (auto& a : cache_)
             for (auto& slot : a) slot.reset();
@@ -403,6 +404,7 @@ std::shared_ptr<const ShearWarpEncoding> ShearWarpRenderer::encoding(const Scene
         cache_owner_ = scene.classification;
         cache_volume_ = scene.volume;
         cache_gradients_ = scene.gradients.get();
+        cache_gradients_owner_ = scene.gradients;
     }
     std::shared_ptr<const ShearWarpEncoding>& slot = cache_[axis][linear ? 1 : 0];
     if (built) *built = !slot;
@@ -490,22 +492,24 @@ Image ShearWarpRenderer::render(const Scene& scene, const View& view,
     std::vector<int> cover(2 * size_t(f.height), 0);
     for (int y = 0; y < f.height; ++y) cover[2 * size_t(y)] = 1;  // empty until composited
     if (dims.count() > 0 && enc->nw > 1) {
-        tbb::parallel_for(
-            tbb::blocked_range<int>(0, f.height, kBand), [&](const tbb::blocked_range<int>& r) {
-                std::vector<int> next(size_t(kBand) * (size_t(f.width) + 1));
-                std::vector<Pending> pending(size_t(f.width));  // a row's visible samples
-                ScanlineCounts counts;
-                int y = r.begin();
-                for (; y < r.end() && !settings.cancelled(); y += kBand) {
-                    const int y1 = std::min(y + kBand, r.end());
-                    zero_rows(y, y1);
-                    composite_band(c, y, y1, inter.data(), next.data(), cover.data(),
-                                   pending.data(), &counts);
-                }
-                if (y < r.end()) zero_rows(y, r.end());  // cancelled: the rest stays empty
-                samples += counts.samples;
-                terminated += counts.terminated;
-            });
+        const size_t pending_size = enc->linear ? size_t(f.width) : 0;  // a row's visible samples
+        tbb::parallel_for(tbb::blocked_range<int>(0, f.height, kBand),
+                          [&](const tbb::blocked_range<int>& r) {
+                              std::vector<int> next(size_t(kBand) * (size_t(f.width) + 1));
+                              std::vector<Pending> pending(pending_size);
+                              ScanlineCounts counts;
+                              int y = r.begin();
+                              for (; y < r.end() && !settings.cancelled(); y += kBand) {
+                                  const int y1 = std::min(y + kBand, r.end());
+                                  zero_rows(y, y1);
+                                  composite_band(c, y, y1, inter.data(), next.data(), cover.data(),
+                                                 pending.data(), &counts);
+                              }
+                              if (y < r.end())
+                                  zero_rows(y, r.end());  // cancelled: the rest stays empty
+                              samples += counts.samples;
+                              terminated += counts.terminated;
+                          });
     } else {
         zero_rows(0, f.height);
     }

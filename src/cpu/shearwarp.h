@@ -24,8 +24,8 @@
 //     a row's runs follows those links, so runs behind opaque pixels cost an integer test,
 //     and a slice whose pixels are all opaque is not walked at all. Linear rows take two
 //     passes: the walk classifies and keeps the visible samples without a branch, then
-//     those are shaded and composited (most samples of a narrow TF band are transparent). Scanlines are
-//     composited in bands of 16, slice by slice, so the runs a band needs are contiguous.
+//     those are shaded and composited (most samples of a narrow TF band are transparent). Scanlines
+//     are composited in bands of 16, slice by slice, so the runs a band needs are contiguous.
 //  4. Warp the intermediate image to the final image (make_camera: pixel for pixel the
 //     ray casters' view) with bilinear filtering (shearwarp_warp.h): the affine map is
 //     evaluated per pixel from the row's start and each row is clipped analytically to the
@@ -86,7 +86,8 @@ class ShearWarpRenderer : public Renderer {
     const ShearWarpOptions& options() const { return options_; }
     void set_options(const ShearWarpOptions& options);  // drops the cache when needed
     const ShearWarpFrame& last_frame() const { return last_; }
-    // The encoding for (axis, nearest or linear), built if needed: for tests and benches.
+    // The encoding for (axis, nearest or linear), built if needed: for tests and benches
+    // (like voxel_field(), not synchronised with render(): call from one thread).
     std::shared_ptr<const ShearWarpEncoding> encoding(const Scene& scene, int axis, bool linear,
                                                       bool* built = nullptr);
     // The voxel field the encodings were built from (null: none, as without gradients or
@@ -101,6 +102,7 @@ class ShearWarpRenderer : public Renderer {
     const void* cache_classification_ = nullptr;
     const void* cache_volume_ = nullptr;
     const void* cache_gradients_ = nullptr;
+    std::weak_ptr<const GradientField> cache_gradients_owner_;  // no ABA on the pointer
     std::weak_ptr<const Classification> cache_owner_;
     std::shared_ptr<const ShearWarpEncoding> cache_[3][2];
     // The voxel field outlives TF changes: key (volume, gradients).

@@ -61,7 +61,9 @@ struct Plane {
 
 // The quantised gradient of a voxel: g / max length * 32767, rounded half away from zero
 // as round_away, without its branch (q - 0.5 is exactly -(0.5 - q), and a truncation of a
-// negation is the negation of the truncation), so the loops over voxels vectorise.
+// negation is the negation of the truncation): the gradients' signs are random, and the
+// branch was mispredicted about every other component (this and the clones: voxel field of
+// the bundled sample 22.9 -> 4.7 ms).
 inline void quantise_gradient(const float3& g, double inv_gmax, SwSample* s) {
     const double q[3] = {g.x * inv_gmax, g.y * inv_gmax, g.z * inv_gmax};
     for (int a = 0; a < 3; ++a) {
@@ -162,7 +164,7 @@ VVIS_CPU_CLONES __attribute__((flatten)) void gather_plane(
         for (int64_t u = 0; u <= e.nu; ++u) {
             const size_t idx = base + size_t(std::min<int64_t>(u, e.nu - 1)) * su;
             const size_t at = size_t(v) * row + size_t(u);
-            if (lut && !by_gradient) {  // the common case: one byte or two per voxel
+            if (lut && !by_gradient) {  // (ValueKeep's case, where its bins are not monotonic)
                 plane->density_bin[at] = quantiser.lut->bin[lut_key(quantiser.voxels[idx])];
                 continue;
             }
@@ -346,6 +348,7 @@ VVIS_CPU_CLONES __attribute__((flatten)) void plan_slice(const ShearWarpEncoding
             return w;
         };
         constexpr uint64_t kLow = 0x0101010101010101ull;  // keep bytes are 0 or 1
+        static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "cell u is byte u of a word");
         for (int u = 0; u < cols;) {
             const uint64_t w = word(u);
             if (w == 0) {
@@ -378,9 +381,9 @@ VVIS_CPU_CLONES __attribute__((flatten)) void plan_slice(const ShearWarpEncoding
 }
 
 // Pass 2 of a slice: its samples into out (the slice's place in the encoding's buffer),
-// each from sample(v, u, &s) (the same values gather_plane gives, read straight from the
-// voxels: only the stored samples are computed); run.data becomes an index into that
-// buffer (first: the slice's first sample there).
+// each from sample(v, u, &s) (copied from the voxel field, or quantised from the voxels for
+// the stored samples only); run.data becomes an index into that buffer (first: the
+// slice's first sample there).
 template <class Sample>
 VVIS_CPU_CLONES __attribute__((flatten)) void fill_slice(const ShearWarpEncoding& e,
                                                          const Sample& sample, int64_t first,

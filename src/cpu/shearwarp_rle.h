@@ -95,10 +95,12 @@ SwVoxels build_shearwarp_voxels(const Volume& volume, const GradientField* gradi
 // and density bin; where the TF ignores the gradient length, gradients are quantised only
 // for the samples stored in runs. Two passes over the slices: the runs and their sample
 // counts, then (the samples buffer allocated once at its exact size) the samples.
-// With voxels (built from scene's volume and gradients), samples and bins are read from
-// it; the encoding is the same either way.
+// With voxel_field (built from scene's volume and gradients), the samples are copied from
+// it (and gradient bins read from it); the encoding is the same either way. 8- and 16-bit
+// data under a TF without gradient bins are planned straight from the stored values.
 ShearWarpEncoding build_shearwarp_encoding(const Scene& scene, int axis, bool linear,
-                                           double min_opacity, const SwVoxels* voxels = nullptr);
+                                           double min_opacity,
+                                           const SwVoxels* voxel_field = nullptr);
 
 // The in-slice axes of a principal axis: x -> (y, z), y -> (x, z), z -> (x, y).
 inline void shearwarp_slice_axes(int axis, int* u, int* v) {
