@@ -514,5 +514,44 @@ TEST(ShearWarp, AxisAlignedWarpNeverGoesNegative) {
     EXPECT_GT(pixels, 0);
 }
 
+// A small ball near a corner of an anisotropic volume: the warp leaves out the pixels whose
+// taps all lie outside the composited part of the intermediate image, so nothing the
+// reference shows may be missing, at views with shears of either sign on every axis.
+TEST(ShearWarp, AnOffCentreObjectIsWarpedWhole) {
+    Volume v({40, 32, 24}, VoxelType::UInt8, {1.0, 1.5, 2.0});
+    uint8_t* p = v.voxels<uint8_t>();
+    for (int64_t k = 0; k < 24; ++k)
+        for (int64_t j = 0; j < 32; ++j)
+            for (int64_t i = 0; i < 40; ++i) {
+                // Radius 6 around (9, 37.5, 34), world units: clear of the box's faces.
+                const double dx = i - 9.0, dy = 1.5 * j - 37.5, dz = 2.0 * k - 34.0;
+                const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+                p[v.index(i, j, k)] = uint8_t(std::lround(255 * smooth_ball(r, 6, 2)));
+            }
+    v.update_value_range();
+    const Scene scene = prepare_scene(v, ramp_tf(0.6));
+    ShearWarpRenderer r;
+    RenderSettings s;
+    for (double az : {0.0, 35.0, 100.0, 160.0, 215.0, 300.0}) {
+        for (double el : {-40.0, 25.0, 80.0}) {
+            const View view = view_at(az, el, 80);
+            const Image ref = reference(scene, view);
+            for (Interpolation interp : {Interpolation::Linear, Interpolation::Nearest}) {
+                s.interpolation = interp;
+                const Image img = r.render(scene, view, s, nullptr);
+                int missing = 0, shown = 0;
+                for (size_t i = 3; i < img.rgba.size(); i += 4) {
+                    shown += ref.rgba[i] > 0.05f;
+                    missing += ref.rgba[i] > 0.05f && !(img.rgba[i] > 0.0f);
+                }
+                const char* name = interp == Interpolation::Linear ? "linear" : "nearest";
+                EXPECT_GT(shown, 100) << az << "/" << el;
+                EXPECT_EQ(missing, 0) << name << " " << az << "/" << el;
+                EXPECT_GT(psnr(img, ref), 30) << name << " " << az << "/" << el;
+            }
+        }
+    }
+}
+
 }  // namespace
 }  // namespace vvis

@@ -223,7 +223,9 @@ inline v4f lanes(const SwSample& s) {
 
 // One slice (step, in front-to-back order) of intermediate scanline y. cover[0..1]: the
 // pixels of the scanline whose rays meet the volume (an interval: the footprint of the
-// sheared box is convex), for the warp; *opaque once every pixel of the scanline is.
+// sheared box is convex), cover[2..3]: an interval holding every pixel a sample was
+// composited into (the rest stay exactly 0), both for the warp; *opaque once every pixel of
+// the scanline is.
 // What of a slice does not depend on the scanline: its index w, the u offset cu of its
 // samples (u = x / scale + cu) and the pixels [x_lo, x_hi] whose samples lie inside
 // [0, nu - 1].
@@ -282,6 +284,7 @@ void composite_step(const CompositeContext& c, int y, int step, const SliceSpan&
     const int xb1 = std::min(x_hi, f.scale * (run1.start + run1.length) + span.first - 1);
     const int x_first = next_open(next, std::max(x_lo, f.scale * run0.start + span.first));
     if (x_first > xb1) return;
+    cover[2] = std::min(cover[2], x_first), cover[3] = std::max(cover[3], xb1);
     if (e.linear) {
         const int v0 = r;
         const float fv = v0 == e.nv - 1 ? 0.0f : float(v - v0);
@@ -358,14 +361,15 @@ VVIS_CPU_CLONES __attribute__((flatten)) void composite_band(const CompositeCont
     for (int y = y0; y < y1; ++y) {
         int* n = next + size_t(y - y0) * size_t(W + 1);
         for (int x = 0; x <= W; ++x) n[x] = x;
-        cover[2 * size_t(y)] = W, cover[2 * size_t(y) + 1] = -1;
+        int* cv = cover + 4 * size_t(y);
+        cv[0] = cv[2] = W, cv[1] = cv[3] = -1;
         opaque[y - y0] = false;
     }
     for (int step = 0; step < c.encoding->nw; ++step) {
         const SliceSpan span = slice_span(c, step);
         for (int y = y0; y < y1; ++y)
             composite_step(c, y, step, span, inter + 4 * size_t(y) * size_t(W),
-                           next + size_t(y - y0) * size_t(W + 1), cover + 2 * size_t(y),
+                           next + size_t(y - y0) * size_t(W + 1), cover + 4 * size_t(y),
                            &opaque[y - y0], pending, counts);
     }
 }
@@ -489,8 +493,10 @@ Image ShearWarpRenderer::render(const Scene& scene, const View& view,
     const Vec3 light = camera.light();
     c.light[0] = float(light.x), c.light[1] = float(light.y), c.light[2] = float(light.z);
     std::atomic<int64_t> samples{0}, terminated{0};
-    std::vector<int> cover(2 * size_t(f.height), 0);
-    for (int y = 0; y < f.height; ++y) cover[2 * size_t(y)] = 1;  // empty until composited
+    // Per intermediate row: the covered pixels and the pixels touched (composite_step).
+    std::vector<int> cover(4 * size_t(f.height), 0);
+    for (int y = 0; y < f.height; ++y)
+        cover[4 * size_t(y)] = cover[4 * size_t(y) + 2] = 1;  // empty until composited
     if (dims.count() > 0 && enc->nw > 1) {
         const size_t pending_size = enc->linear ? size_t(f.width) : 0;  // a row's visible samples
         tbb::parallel_for(tbb::blocked_range<int>(0, f.height, kBand),

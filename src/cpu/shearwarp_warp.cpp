@@ -29,6 +29,7 @@ inline v4f load(const float* p) {
     std::memcpy(&v, p, sizeof v);
     return v;
 }
+
 }  // namespace
 
 SwFootprint::SwFootprint(const Camera& camera, const double box_max[3])
@@ -108,9 +109,25 @@ struct WarpRows {
     const int *cov, *lo, *hi;
     int W, H, width;
     double x00, y00, dxx, dyx, dxy, dyy;
+    // The box of intermediate positions whose taps can meet a touched pixel (open bounds).
+    double tx_lo, tx_hi, ty_lo, ty_hi;
     const SwFootprint* footprint;
     Image* image;
 };
+
+// Narrows [*first, *last] to the pixels px whose position p0 + px * dp may lie in the open
+// interval (lo, hi); the bounds are rounded outwards, so the pixels cut off lie outside.
+inline void clip_line(double p0, double dp, double lo, double hi, int* first, int* last) {
+    if (dp == 0) {
+        if (!(p0 > lo && p0 < hi)) *first = 1, *last = 0;
+        return;
+    }
+    double a = (lo - p0) / dp, b = (hi - p0) / dp;
+    if (a > b) std::swap(a, b);
+    // Beyond the row (or NaN) leaves that side as it is.
+    if (a > *first) *first = a > double(*last) ? *last + 1 : int(std::floor(a));
+    if (b < *last) *last = b < double(*first) ? *first - 1 : int(std::ceil(b));
+}
 
 VVIS_CPU_CLONES __attribute__((flatten)) void warp_rows(const WarpRows& a, int row_begin,
                                                         int row_end) {
@@ -124,6 +141,10 @@ VVIS_CPU_CLONES __attribute__((flatten)) void warp_rows(const WarpRows& a, int r
         int first, last;
         footprint.row(py, &first, &last);
         const double bx = x00 + py * dxy, by = y00 + py * dyy;
+        // Pixels whose taps all miss the touched box come out exactly 0 either way: they are
+        // zero-filled with those outside the footprint.
+        clip_line(bx, dxx, a.tx_lo, a.tx_hi, &first, &last);
+        clip_line(by, dyx, a.ty_lo, a.ty_hi, &first, &last);
         float* out = image->pixel(0, py);
         // Every pixel is written (the image comes without a zero fill): empty outside
         // the footprint and where no tap is covered.
@@ -158,8 +179,8 @@ VVIS_CPU_CLONES __attribute__((flatten)) void warp_rows(const WarpRows& a, int r
             const int xs[4] = {x0, x0 + 1, x0, x0 + 1}, ys[4] = {y0, y0, y0 + 1, y0 + 1};
             float acc[4] = {0, 0, 0, 0}, weight = 0;
             for (int k = 0; k < 4; ++k) {
-                if (ys[k] < 0 || ys[k] >= H || xs[k] < cov[2 * size_t(ys[k])] ||
-                    xs[k] > cov[2 * size_t(ys[k]) + 1])
+                if (ys[k] < 0 || ys[k] >= H || xs[k] < cov[4 * size_t(ys[k])] ||
+                    xs[k] > cov[4 * size_t(ys[k]) + 1])
                     continue;
                 const float* p = in + 4 * (size_t(ys[k]) * size_t(W) + size_t(xs[k]));
                 for (int ch = 0; ch < 4; ++ch) acc[ch] += wt[k] * p[ch];
@@ -237,16 +258,43 @@ void sw_warp(const SwFactor& f, const Camera& camera, const double box_max[3],
     // there need no coverage test and no renormalisation.
     std::vector<int> both_lo(size_t(std::max(H, 1)), 1), both_hi(size_t(std::max(H, 1)), 0);
     for (int y = 0; y + 1 < H; ++y) {
-        both_lo[size_t(y)] = std::max(cover[2 * size_t(y)], cover[2 * size_t(y + 1)]);
-        both_hi[size_t(y)] = std::min(cover[2 * size_t(y) + 1], cover[2 * size_t(y + 1) + 1]) - 1;
+        both_lo[size_t(y)] = std::max(cover[4 * size_t(y)], cover[4 * size_t(y + 1)]);
+        both_hi[size_t(y)] = std::min(cover[4 * size_t(y) + 1], cover[4 * size_t(y + 1) + 1]) - 1;
     }
+    // The box of touched pixels [X0, X1] x [Y0, Y1]: a tap pair x0, x0 + 1 meets it only
+    // for x in (X0 - 1, X1 + 1), likewise y.
+    int X0 = W, X1 = -1, Y0 = H, Y1 = -1;
+    for (int y = 0; y < H; ++y) {
+        const int lo_y = cover[4 * size_t(y) + 2], hi_y = cover[4 * size_t(y) + 3];
+        if (lo_y > hi_y) continue;
+        X0 = std::min(X0, lo_y), X1 = std::max(X1, hi_y);
+        Y0 = std::min(Y0, y), Y1 = y;
+    }
+    if (X0 > X1) X0 = Y0 = 1, X1 = Y1 = 0;  // nothing touched: every pixel is cut off
     const SwFootprint footprint(camera, box_max);
     const float* in = inter;
     const int* cov = cover.data();
     const int* lo = both_lo.data();
     const int* hi = both_hi.data();
-    const WarpRows rows{in,  cov, lo,  hi,  W,   H,          image->width, x00,
-                        y00, dxx, dyx, dxy, dyy, &footprint, image};
+    const WarpRows rows{in,
+                        cov,
+                        lo,
+                        hi,
+                        W,
+                        H,
+                        image->width,
+                        x00,
+                        y00,
+                        dxx,
+                        dyx,
+                        dxy,
+                        dyy,
+                        double(X0) - 1,
+                        double(X1) + 1,
+                        double(Y0) - 1,
+                        double(Y1) + 1,
+                        &footprint,
+                        image};
     tbb::parallel_for(
         tbb::blocked_range<int>(0, image->height, 8),
         [&](const tbb::blocked_range<int>& r) { warp_rows(rows, r.begin(), r.end()); });
