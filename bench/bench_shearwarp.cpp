@@ -4,6 +4,7 @@
 //   build/bench_shearwarp [--size N] [--views V] [--runs R] [--out DIR] [--sample FILE]
 //                         [--cases ml,sphere,sample] [--interp linear,nearest]
 //                         [--scales 1,2,3] [--threads 1,2] [--no-reference] [--no-volpack]
+//                         [--grid-limit]
 //
 // Cases: Marschner-Lobb 128^3 and the 256^3 test sphere (uint8) with the ML ramp TF of
 // bench_render (lit, headlight), PSNR against `reference --analytic ml|sphere`; the bundled
@@ -21,7 +22,10 @@
 // per case, issue 5's targets. With
 // --out DIR, writes the first view of the reference, shearwarp and VolPack as PNGs there.
 // --interp, --scales, --threads choose the vvis rows; --no-reference skips the reference
-// renders (PSNR "-": for profiling and quick timings), --no-volpack the peer.
+// renders (PSNR "-": for profiling and quick timings), --no-volpack the peer. --grid-limit
+// also renders, for the analytic cases' first view, the exact `reference` on the grid and
+// raycast-1 with cubic reconstruction at step 1/4, against the analytic reference: how close
+// to the signal any renderer that samples this grid gets (the bound behind target 1).
 #include <tbb/global_control.h>
 
 #include <algorithm>
@@ -130,7 +134,7 @@ int main(int argc, char** argv) {
     std::vector<std::string> case_names = {"ml", "sphere", "sample"};
     std::vector<Interpolation> interps = {Interpolation::Linear, Interpolation::Nearest};
     std::vector<int> scales = {1, 2, 3}, thread_counts = {1, 2};
-    bool with_reference = true, with_volpack = true, lists_ok = true;
+    bool with_reference = true, with_volpack = true, grid_limit = false, lists_ok = true;
     const auto int_list = [&](const char* text) {
         std::vector<int> out;
         for (const std::string& item : bench::split_list(text)) {
@@ -163,6 +167,8 @@ int main(int argc, char** argv) {
             with_reference = false;
         } else if (a == "--no-volpack") {
             with_volpack = false;
+        } else if (a == "--grid-limit") {
+            grid_limit = true;
         } else {
             rest.push_back(argv[i]);
         }
@@ -175,7 +181,7 @@ int main(int argc, char** argv) {
         !bench::parse_render_bench_options(int(rest.size()), rest.data(), true, &opts)) {
         std::fprintf(stderr,
                      "  [--cases ml,sphere,sample] [--interp linear,nearest] [--scales 1,2,3]\n"
-                     "  [--threads 1,2] [--no-reference] [--no-volpack]\n");
+                     "  [--threads 1,2] [--no-reference] [--no-volpack] [--grid-limit]\n");
         return 2;
     }
     const int size = opts.size, views = opts.views, runs = opts.runs;
@@ -196,6 +202,7 @@ int main(int argc, char** argv) {
         Volume volume;
         Scene scene;
         Image reference;
+        double grid_psnr = 0, cubic_psnr = 0;  // --grid-limit
     };
     std::vector<Case> cases;
     for (const std::string& key : case_names) {
@@ -217,6 +224,7 @@ int main(int argc, char** argv) {
         }
         cases.push_back(std::move(k));
     }
+    std::vector<std::string> notes;
     for (Case& k : cases) {
         k.scene =
             prepare_scene(k.volume, k.key != "sample" ? parse_transfer_function(kRampTf, "ramp")
@@ -227,6 +235,21 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "bench_shearwarp: reference for %s ...\n", k.name.c_str());
         k.reference = create_renderer("reference")->render(k.scene, view_at(0), s, nullptr);
         if (!out.empty()) write_image(k.reference, io::join_path(out, k.key + "-reference.png"));
+        if (!grid_limit || s.analytic.empty()) continue;
+        std::fprintf(stderr, "bench_shearwarp: grid limit for %s ...\n", k.name.c_str());
+        k.grid_psnr = psnr(create_renderer("reference")->render(k.scene, view_at(0), {}, nullptr),
+                           k.reference);
+        RenderSettings cubic;
+        cubic.interpolation = Interpolation::Cubic;
+        cubic.step = 0.25;
+        k.cubic_psnr = psnr(
+            create_renderer("raycast-1")->render(k.scene, view_at(0), cubic, nullptr), k.reference);
+        char buf[512];
+        std::snprintf(buf, sizeof buf,
+                      "%s: grid limit (first view, against the analytic signal): exact reference "
+                      "on the grid %.2f dB, raycast-1 cubic step 0.25 %.2f dB",
+                      k.name.c_str(), k.grid_psnr, k.cubic_psnr);
+        notes.push_back(buf);
     }
     std::printf("%dx%d, %d views at elevation 20, median of %d runs\n\n", size, size, views, runs);
 #ifndef VVIS_HAVE_VOLPACK
@@ -236,7 +259,6 @@ int main(int argc, char** argv) {
         "| case | renderer | interp | scale | threads | setup (RLE) ms | RLE 3 axes ms | median "
         "ms/frame | PSNR dB | voxels processed |\n"
         "|---|---|---|---|---|---|---|---|---|---|\n");
-    std::vector<std::string> notes;
     for (const Case& c : cases) {
         std::vector<Row> rows;
         // Untimed: the first encodings of a process pay the heap's growth and first page
@@ -442,6 +464,15 @@ int main(int argc, char** argv) {
                 c.name.c_str(), sw1->frame_ms, vp->frame_ms, sw1->psnr - vp->psnr,
                 sw1->frame_ms <= vp->frame_ms && sw1->psnr >= vp->psnr + 6 ? "holds" : "misses");
             notes.push_back(buf);
+            if (c.grid_psnr > 0) {
+                const double best = std::max(c.grid_psnr, c.cubic_psnr);
+                std::snprintf(buf, sizeof buf,
+                              "%s: target 1 asks %.2f dB; the best of the grid-limit renders "
+                              "reaches %.2f dB (%+.2f dB over VolPack)%s",
+                              c.name.c_str(), vp->psnr + 6, best, best - vp->psnr,
+                              best < vp->psnr + 6 ? ": beyond what this grid allows" : "");
+                notes.push_back(buf);
+            }
             const Row* fast = nullptr;
             for (const Row& r : rows)
                 if (!r.volpack && r.threads == 2 && r.psnr >= vp->psnr &&
