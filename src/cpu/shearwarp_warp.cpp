@@ -102,6 +102,41 @@ void SwFootprint::row(int py, int* first, int* last) const {
 
 namespace {
 
+// The hull of the touched intervals (cover[4y+2..3]) of any range of intermediate rows in
+// O(1): sparse tables of their minima and maxima (level k: rows [y, y + 2^k)).
+class SwTouched {
+  public:
+    explicit SwTouched(const std::vector<int>& cover) : h_(int(cover.size() / 4)) {
+        lo_.emplace_back(size_t(h_)), hi_.emplace_back(size_t(h_));
+        for (int y = 0; y < h_; ++y)
+            lo_[0][size_t(y)] = cover[4 * size_t(y) + 2],
+            hi_[0][size_t(y)] = cover[4 * size_t(y) + 3];
+        for (int k = 1; (1 << k) <= h_; ++k) {
+            const size_t n = size_t(h_ - (1 << k) + 1), half = size_t(1) << (k - 1);
+            lo_.emplace_back(n), hi_.emplace_back(n);
+            for (size_t y = 0; y < n; ++y) {
+                lo_[size_t(k)][y] = std::min(lo_[size_t(k) - 1][y], lo_[size_t(k) - 1][y + half]);
+                hi_[size_t(k)][y] = std::max(hi_[size_t(k) - 1][y], hi_[size_t(k) - 1][y + half]);
+            }
+        }
+    }
+    // Rows [y0, y1] clamped to the image; false when none of them was touched.
+    bool hull(int y0, int y1, int* lo, int* hi) const {
+        y0 = std::max(y0, 0), y1 = std::min(y1, h_ - 1);
+        if (y0 > y1) return false;
+        int k = 0;
+        while ((2 << k) <= y1 - y0 + 1) ++k;
+        const size_t a = size_t(y0), b = size_t(y1 - (1 << k) + 1);
+        *lo = std::min(lo_[size_t(k)][a], lo_[size_t(k)][b]);
+        *hi = std::max(hi_[size_t(k)][a], hi_[size_t(k)][b]);
+        return *lo <= *hi;
+    }
+
+  private:
+    int h_;
+    std::vector<std::vector<int>> lo_, hi_;
+};
+
 // Output rows [row_begin, row_end) of sw_warp; compiled for x86-64-v3 and the baseline
 // (core/cpu_dispatch.h: the same image either way), with what it calls inlined (flatten).
 struct WarpRows {
@@ -111,6 +146,7 @@ struct WarpRows {
     double x00, y00, dxx, dyx, dxy, dyy;
     // The box of intermediate positions whose taps can meet a touched pixel (open bounds).
     double tx_lo, tx_hi, ty_lo, ty_hi;
+    const SwTouched* touched;  // the touched interval of a range of rows
     const SwFootprint* footprint;
     Image* image;
 };
@@ -145,6 +181,16 @@ VVIS_CPU_CLONES __attribute__((flatten)) void warp_rows(const WarpRows& a, int r
         // zero-filled with those outside the footprint.
         clip_line(bx, dxx, a.tx_lo, a.tx_hi, &first, &last);
         clip_line(by, dyx, a.ty_lo, a.ty_hi, &first, &last);
+        // Then to the hull of the touched intervals of the rows this row's taps read.
+        if (first <= last) {
+            const double ya = by + first * dyx, yb = by + last * dyx;
+            int lo_x, hi_x;
+            if (!a.touched->hull(int(std::floor(std::min(ya, yb))),
+                                 int(std::floor(std::max(ya, yb))) + 1, &lo_x, &hi_x))
+                first = 1, last = 0;
+            else
+                clip_line(bx, dxx, double(lo_x) - 1, double(hi_x) + 1, &first, &last);
+        }
         float* out = image->pixel(0, py);
         // Every pixel is written (the image comes without a zero fill): empty outside
         // the footprint and where no tap is covered.
@@ -271,6 +317,7 @@ void sw_warp(const SwFactor& f, const Camera& camera, const double box_max[3],
         Y0 = std::min(Y0, y), Y1 = y;
     }
     if (X0 > X1) X0 = Y0 = 1, X1 = Y1 = 0;  // nothing touched: every pixel is cut off
+    const SwTouched touched(cover);
     const SwFootprint footprint(camera, box_max);
     const float* in = inter;
     const int* cov = cover.data();
@@ -293,6 +340,7 @@ void sw_warp(const SwFactor& f, const Camera& camera, const double box_max[3],
                         double(X1) + 1,
                         double(Y0) - 1,
                         double(Y1) + 1,
+                        &touched,
                         &footprint,
                         image};
     tbb::parallel_for(
