@@ -11,13 +11,16 @@
 // sample with its automatic TF against the grid reference. N x N orthographic (default
 // 512), V views around Y at elevation 20 (default 8), PSNR on the first view. For interp
 // linear/nearest x intermediate scale 1/2/3 x threads 1/2 (plus VolPack's minimum voxel
-// opacity 0.05 at scale 1): RLE build ms (median of 3 fresh builds of the one axis the first
-// view needs; the voxel field they copy from, made once per volume and gradients, is timed
-// apart, as VolPack's raw voxels are not in its setup either), the build of all three axes, median
+// opacity 0.05 at scale 1): RLE build ms (median of 3 cold builds of the one axis the first
+// view needs, on fresh pages: release_cached_blocks and malloc_trim first; the voxel field
+// they copy from, made once per volume and gradients, is timed apart, as VolPack's raw voxels
+// are not in its setup either), the rebuild after a TF edit (median of 3: the encodings
+// dropped, their blocks reused, core/memory.h), the cold build of all three axes, median
 // over R runs of the mean frame ms, PSNR, fraction of voxels processed (samples / voxels). VolPack
 // rows (when CMake found it, bench/peers/volpack_peer.h): the same scene, TF (classify's tables),
 // views and framing through vpClassifyVolume (setup: classification and the run-length encodings of
-// all three axes) and vpRenderClassifiedVolume (frame: vpShadeTable + render), single-threaded;
+// all three axes, on fresh pages; rebuild: a second vpClassifyVolume) and vpRenderClassifiedVolume
+// (frame: vpShadeTable + render), single-threaded;
 // RGB, grey where the TF is grey, and minimum voxel opacity 0.05. Prints one markdown table and,
 // per case, issue 5's targets. With
 // --out DIR, writes the first view of the reference, shearwarp and VolPack as PNGs there.
@@ -69,16 +72,18 @@ struct Row {
     ShearWarpOptions options;  // shearwarp rows: as rendered
     Interpolation interpolation = Interpolation::Linear;
     int threads = 1;
-    double setup_ms = 0, setup_all_ms = 0, frame_ms = 0, psnr = 0, processed = 0;
+    double setup_ms = 0, rebuild_ms = 0, setup_all_ms = 0, rebuild_all_ms = 0, frame_ms = 0,
+           psnr = 0, processed = 0;
     bool volpack = false;
 };
 
 void print_row(const std::string& name, const Row& r) {
     char psnr_text[32] = "-";
     if (!std::isnan(r.psnr)) std::snprintf(psnr_text, sizeof psnr_text, "%.2f", r.psnr);
-    std::printf("| %s | %s | %s | %s | %d | %.1f | %.1f | %.2f | %s | %.1f %% |\n", name.c_str(),
-                r.renderer.c_str(), r.interp.c_str(), r.scale.c_str(), r.threads, r.setup_ms,
-                r.setup_all_ms, r.frame_ms, psnr_text, 100.0 * r.processed);
+    std::printf("| %s | %s | %s | %s | %d | %.1f | %.1f | %.1f | %.1f | %.2f | %s | %.1f %% |\n",
+                name.c_str(), r.renderer.c_str(), r.interp.c_str(), r.scale.c_str(), r.threads,
+                r.setup_ms, r.rebuild_ms, r.setup_all_ms, r.rebuild_all_ms, r.frame_ms, psnr_text,
+                100.0 * r.processed);
     std::fflush(stdout);
 }
 
@@ -256,9 +261,10 @@ int main(int argc, char** argv) {
     std::printf("VolPack was not found at configure time (volpack.h + libvolpack): vvis only.\n\n");
 #endif
     std::printf(
-        "| case | renderer | interp | scale | threads | setup (RLE) ms | RLE 3 axes ms | median "
-        "ms/frame | PSNR dB | voxels processed |\n"
-        "|---|---|---|---|---|---|---|---|---|---|\n");
+        "| case | renderer | interp | scale | threads | setup (RLE) cold ms | rebuild after a TF "
+        "edit ms | RLE 3 axes cold ms | 3 axes rebuilt ms | median ms/frame | PSNR dB | voxels "
+        "processed |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (const Case& c : cases) {
         std::vector<Row> rows;
         // Untimed: the first encodings of a process pay the heap's growth and first page
@@ -310,7 +316,7 @@ int main(int argc, char** argv) {
                 {  // Setup: the median of three fresh builds of the first view's axis.
                     std::vector<double> builds;
                     for (int k = 0; k < 3; ++k) {
-                        release_cached_blocks();  // a cold build: fresh pages, as after a TF edit
+                        release_cached_blocks();  // a cold build: fresh pages (memory.h)
                         ShearWarpRenderer fresh(so);
                         builds.push_back(fresh
                                              .encoding(c.scene, r.last_frame().axis,
@@ -318,6 +324,27 @@ int main(int argc, char** argv) {
                                              ->build_ms);
                     }
                     row.setup_ms = median(builds);
+                }
+                {  // After a TF edit: the encodings are dropped (their blocks kept for reuse,
+                   // core/memory.h), the voxel field is kept, and the axis is built again.
+                    ShearWarpRenderer re(so);
+                    const bool linear = cfg.interp != Interpolation::Nearest;
+                    re.encoding(c.scene, r.last_frame().axis, linear);
+                    ShearWarpOptions other = so;
+                    other.min_opacity = so.min_opacity > 0 ? 0.0 : 0.01;
+                    std::vector<double> builds;
+                    for (int k = 0; k < 3; ++k) {
+                        re.set_options(other);  // drops the encodings, as a new TF does
+                        re.set_options(so);
+                        builds.push_back(
+                            re.encoding(c.scene, r.last_frame().axis, linear)->build_ms);
+                    }
+                    row.rebuild_ms = median(builds);
+                    for (int axis = 0; axis < 3; ++axis) re.encoding(c.scene, axis, linear);
+                    re.set_options(other);
+                    re.set_options(so);
+                    for (int axis = 0; axis < 3; ++axis)
+                        row.rebuild_all_ms += re.encoding(c.scene, axis, linear)->build_ms;
                 }
                 row.psnr = with_reference ? psnr(first, c.reference) : NAN;
                 if (!out.empty() && threads == 1 && cfg.scale == 1 && cfg.min_opacity == 0)
@@ -390,11 +417,13 @@ int main(int argc, char** argv) {
                 std::vector<VpConfig> vp_configs = {{3, 0.0}};
                 if (peer.grey_ok()) vp_configs.push_back({1, 0.0});
                 vp_configs.push_back({3, 0.05});
-                double classified_at = -1, setup = 0;
+                double classified_at = -1, setup = 0, rebuild = 0;
                 for (const VpConfig& cfg : vp_configs) {
                     if (cfg.min_opacity != classified_at) {
                         peer.set_min_voxel_opacity(cfg.min_opacity);
+                        release_cached_blocks();  // and malloc_trim: fresh pages, as for vvis
                         setup = peer.classify();
+                        rebuild = peer.classify();  // its blocks freed and taken again
                         classified_at = cfg.min_opacity;
                     }
                     Row row;
@@ -407,6 +436,7 @@ int main(int argc, char** argv) {
                     row.scale = "1";
                     row.threads = 1;
                     row.setup_ms = row.setup_all_ms = setup;
+                    row.rebuild_ms = row.rebuild_all_ms = rebuild;
                     bench::VolPackFrame f;
                     const Image first = peer.render(view_at(0), cfg.channels, &f);
                     row.psnr = with_reference ? psnr(first, c.reference) : NAN;
@@ -496,12 +526,21 @@ int main(int argc, char** argv) {
             if (fast)
                 notes.push_back(interleaved_target2(c.name, c.scene, *fast, views, runs, view_at));
             std::snprintf(buf, sizeof buf,
-                          "%s: target 3 (RLE build no slower than VolPack's %.1f ms): "
-                          "shearwarp linear/1 thread first axis %.1f ms, all 3 axes %.1f ms -> %s",
+                          "%s: target 3 (RLE build no slower than VolPack's %.1f ms, fresh "
+                          "pages): shearwarp linear/1 thread first axis %.1f ms, all 3 axes "
+                          "%.1f ms -> %s",
                           c.name.c_str(), vp->setup_ms, sw1->setup_ms, sw1->setup_all_ms,
                           sw1->setup_all_ms <= vp->setup_ms ? "holds (3 axes)"
                           : sw1->setup_ms <= vp->setup_ms   ? "holds for one axis only"
                                                             : "misses");
+            notes.push_back(buf);
+            std::snprintf(buf, sizeof buf,
+                          "%s: target 3 after a TF edit (freed blocks reused): VolPack %.1f ms, "
+                          "shearwarp linear/1 thread first axis %.1f ms, all 3 axes %.1f ms -> %s",
+                          c.name.c_str(), vp->rebuild_ms, sw1->rebuild_ms, sw1->rebuild_all_ms,
+                          sw1->rebuild_all_ms <= vp->rebuild_ms ? "holds (3 axes)"
+                          : sw1->rebuild_ms <= vp->rebuild_ms   ? "holds for one axis only"
+                                                                : "misses");
             notes.push_back(buf);
         }
 #endif

@@ -1,5 +1,6 @@
 #include "core/memory.h"
 
+#include <malloc.h>
 #include <sys/mman.h>
 
 #include <algorithm>
@@ -20,11 +21,15 @@ size_t round_up(size_t bytes) {
 }
 
 // Freed large blocks kept for reuse: a renderer allocates its image (4 MiB at 512^2, 16 MiB
-// at 1024^2) every frame, and a block fresh from the kernel costs its page faults and the
-// kernel's zeroing each time (~10 % of a 3 ms shear-warp frame). At most kCacheSlots
-// blocks of at most kCacheBlock bytes and kCacheBytes in all are kept, the oldest given
-// back first; larger blocks (volumes) go straight back. Off under AddressSanitizer, so that
-// it still sees every use after free.
+// at 1024^2) every frame, and the shear-warp renderer rebuilds its encodings (tens of MiB)
+// after every TF edit; a block fresh from the kernel costs its page faults and the kernel's
+// zeroing each time (measured here on 2026-12-18: ~1.3 ms per MiB even on huge pages, 26 ms
+// of a 34 ms rebuild of Marschner-Lobb's encoding; ~10 % of a 3 ms shear-warp frame). A
+// request takes the smallest kept block that holds it and is at most twice its size (its
+// true size is remembered, so it goes back whole); at most kCacheSlots blocks of at most
+// kCacheBlock bytes and kCacheBytes in all, and no more than an eighth of the available
+// memory, are kept, the oldest given back first; larger blocks (volumes) go straight back.
+// Off under AddressSanitizer, so that it still sees every use after free.
 #if defined(__SANITIZE_ADDRESS__)
 #define VVIS_BLOCK_CACHE 0
 #elif defined(__has_feature)
@@ -35,15 +40,18 @@ size_t round_up(size_t bytes) {
 #ifndef VVIS_BLOCK_CACHE
 #define VVIS_BLOCK_CACHE 1
 #endif
-constexpr int kCacheSlots = 4;
-constexpr size_t kCacheBlock = size_t(32) << 20;
-constexpr size_t kCacheBytes = size_t(64) << 20;
+constexpr int kCacheSlots = 8;
+constexpr size_t kCacheBlock = size_t(256) << 20;
+constexpr size_t kCacheBytes = size_t(512) << 20;
+constexpr size_t kSmallBlock = size_t(32) << 20;  // kept without asking for the free memory
 struct BlockCache {
     std::mutex mutex;
     void* block[kCacheSlots] = {};  // oldest first
     size_t size[kCacheSlots] = {};
     int count = 0;
     size_t bytes = 0;
+    // Blocks handed out for a smaller request: their true size.
+    std::vector<std::pair<void*, size_t>> oversized;
     void remove(int k) {  // caller holds the mutex
         bytes -= size[k];
         for (int i = k; i + 1 < count; ++i) block[i] = block[i + 1], size[i] = size[i + 1];
@@ -59,28 +67,50 @@ void* take_cached(size_t rounded) {
     if (!VVIS_BLOCK_CACHE) return nullptr;
     BlockCache& c = block_cache();
     std::lock_guard<std::mutex> lock(c.mutex);
-    for (int k = c.count - 1; k >= 0; --k) {
-        if (c.size[k] == rounded) {
-            void* p = c.block[k];
-            c.remove(k);
-            return p;
+    int best = -1;
+    for (int k = c.count - 1; k >= 0; --k)
+        if (c.size[k] >= rounded && c.size[k] / 2 <= rounded &&
+            (best < 0 || c.size[k] < c.size[best]))
+            best = k;
+    if (best < 0) return nullptr;
+    void* p = c.block[best];
+    if (c.size[best] != rounded) c.oversized.emplace_back(p, c.size[best]);
+    c.remove(best);
+    return p;
+}
+// The true size of block p, allocated for `rounded` bytes.
+size_t block_size(void* p, size_t rounded) {
+    if (!VVIS_BLOCK_CACHE) return rounded;
+    BlockCache& c = block_cache();
+    std::lock_guard<std::mutex> lock(c.mutex);
+    for (size_t i = 0; i < c.oversized.size(); ++i) {
+        if (c.oversized[i].first == p) {
+            const size_t size = c.oversized[i].second;
+            c.oversized[i] = c.oversized.back();
+            c.oversized.pop_back();
+            return size;
         }
     }
-    return nullptr;
+    return rounded;
 }
-bool keep_cached(void* p, size_t rounded) {
-    if (!VVIS_BLOCK_CACHE || rounded > kCacheBlock) return false;
+bool keep_cached(void* p, size_t size) {
+    if (!VVIS_BLOCK_CACHE || size > kCacheBlock) return false;
+    // Kept memory is not available to anything else: bounded by an eighth of what is.
+    const uint64_t limit = size > kSmallBlock
+                               ? std::min<uint64_t>(kCacheBytes, available_memory_bytes() / 8)
+                               : uint64_t(kCacheBytes);
+    if (size > limit) return false;
     std::vector<void*> evicted;
     {
         BlockCache& c = block_cache();
         std::lock_guard<std::mutex> lock(c.mutex);
-        while (c.count > 0 && (c.count == kCacheSlots || c.bytes + rounded > kCacheBytes)) {
+        while (c.count > 0 && (c.count == kCacheSlots || c.bytes + size > limit)) {
             evicted.push_back(c.block[0]);
             c.remove(0);
         }
-        c.block[c.count] = p, c.size[c.count] = rounded;
+        c.block[c.count] = p, c.size[c.count] = size;
         ++c.count;
-        c.bytes += rounded;
+        c.bytes += size;
     }
     for (void* q : evicted) std::free(q);
     return true;
@@ -98,6 +128,9 @@ void release_cached_blocks() {
         }
     }
     for (void* q : blocks) std::free(q);
+    // And what the C heap holds free (glibc serves large requests from its heap once its
+    // mmap threshold has grown): the next large allocation then gets fresh pages.
+    malloc_trim(0);
 }
 
 void* allocate_large(size_t bytes) {
@@ -155,7 +188,7 @@ void free_large(void* p, size_t bytes) {
         ::operator delete(p);
         return;
     }
-    if (!keep_cached(p, round_up(bytes))) std::free(p);
+    if (!keep_cached(p, block_size(p, round_up(bytes)))) std::free(p);
 }
 
 }  // namespace vvis

@@ -4,9 +4,10 @@
 // volume spends ~95 ms in page faults alone); transparent huge pages cut that to ~0.1 ms
 // per MiB. LargeAllocator asks for them (madvise MADV_HUGEPAGE, 2 MiB aligned) for buffers
 // of 1 MiB and more, and otherwise behaves like std::allocator. A few freed blocks (up to
-// 32 MiB each, 64 MiB in all; none under AddressSanitizer) are kept and handed out again
-// for the same size, so a buffer allocated
-// every frame (a renderer's image) does not pay its page faults every frame. Elements are
+// 256 MiB each, 512 MiB and an eighth of the available memory in all; none under
+// AddressSanitizer) are kept and handed out again for requests they hold (up to twice the
+// size), so a buffer allocated every frame (a renderer's image) or rebuilt after every TF
+// edit (the shear-warp encodings) does not pay its page faults each time. Elements are
 // default-initialised on resize (no zero fill for trivial types without initialisers);
 // callers that need zeros say so.
 #pragma once
@@ -21,8 +22,8 @@ namespace vvis {
 
 void* allocate_large(size_t bytes);
 void free_large(void* p, size_t bytes);
-// Gives the freed blocks kept for reuse back to the system (benches measuring a cold
-// allocation call it first).
+// Gives the freed blocks kept for reuse, and the C heap's free memory (malloc_trim), back
+// to the system (benches measuring a cold allocation call it first).
 void release_cached_blocks();
 
 // Bytes a new allocation can still get without swapping the machine to death or being
