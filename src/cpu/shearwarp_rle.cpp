@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <type_traits>
 
 #include "classify/optics.h"
@@ -191,6 +192,11 @@ VVIS_CPU_CLONES __attribute__((flatten)) void gather_plane(
 struct ValueTables {
     std::vector<uint16_t> bin, first_relevant;
     std::vector<uint8_t> relevant;
+    // A cell can only be kept if its largest value is >= t0 and its smallest <= lmax (the
+    // values where the first relevant bin starts and past which none follows); any_kept:
+    // some cell can be kept at all.
+    int64_t t0 = 0, lmax = -1;
+    bool any_kept = false;
 };
 
 template <class T>
@@ -218,6 +224,20 @@ ValueTables value_tables(const DensityLut& lut, const SwRelevance& relevance,
         for (size_t k = 0; k < n; ++k) {
             t.first_relevant[k] = next[lut.bin[k]];
             t.relevant[k] = relevance.relevant(lut.bin[k], 0);
+        }
+        // keep = first_relevant[lo] <= bin[hi] < nd needs bin[hi] >= first_relevant[lowest
+        // value] (first_relevant is non-decreasing) and first_relevant[lo] < nd.
+        const auto value_at = [&](size_t k) {
+            return std::is_signed_v<T> ? int64_t(k) - int64_t(n / 2) : int64_t(k);
+        };
+        const int f0 = t.first_relevant[lut_key(T(value_at(0)))];
+        for (size_t k = 0; k < n; ++k) {
+            const T value = T(value_at(k));
+            if (!t.any_kept && t.bin[lut_key(value)] >= f0 && f0 < nd) {
+                t.t0 = value_at(k);
+                t.any_kept = true;
+            }
+            if (t.first_relevant[lut_key(value)] < nd) t.lmax = value_at(k);
         }
     }
     return t;
@@ -295,6 +315,9 @@ struct ValueKeep {
     const uint16_t* bin;        // per lut_key: density bin
     const uint16_t* first_rel;  // per lut_key: first relevant bin >= bin (bins: none)
     const uint8_t* relevant;    // per lut_key
+    const ValueTables* tables;  // t0, lmax, any_kept
+    T* col_lo;                  // scratch: nu values each
+    T* col_hi;
     void operator()(int v, uint8_t* keep) const { row(v, keep, bin, first_rel, relevant); }
     // The pointers as restrict parameters: keep (uint8_t) could alias the voxels and the
     // tables, and every store would reload them.
@@ -308,15 +331,53 @@ struct ValueKeep {
             return;
         }
         const T* __restrict r1 = slice + size_t(std::min(v + 1, e.nv - 1)) * sv;
-        // Min and max over the values, not the keys (lut_key wraps signed values).
-        int lo, hi;
-        order(r0[0], r1[0], &lo, &hi);
-        for (int u = 0; u < cols; ++u) {
-            const size_t c = size_t(std::min(u + 1, cols - 1)) * step;
-            int lo1, hi1;
-            order(r0[c], r1[c], &lo1, &hi1);
-            keep[u] = first[lut_key(T(lower(lo, lo1)))] <= bins[lut_key(T(upper(hi, hi1)))];
-            lo = lo1, hi = hi1;
+        if (!tables->any_kept) {
+            std::memset(keep, 0, size_t(cols));
+            return;
+        }
+        // Two phases. First, without lookups (vectorised for contiguous rows): each
+        // column's min and max over the two rows (over the values, not the keys: lut_key
+        // wraps signed values), each cell's over its two columns, and the necessary test
+        // against t0 and lmax, which drops most cells of a narrow TF at once.
+        T* __restrict lo_c = col_lo;
+        T* __restrict hi_c = col_hi;
+        if (step == 1) {
+            for (int c = 0; c < cols; ++c) {
+                const T a = r0[c], b = r1[c];
+                lo_c[c] = a < b ? a : b, hi_c[c] = a < b ? b : a;
+            }
+        } else {
+            for (int c = 0; c < cols; ++c) {
+                const T a = r0[size_t(c) * step], b = r1[size_t(c) * step];
+                lo_c[c] = a < b ? a : b, hi_c[c] = a < b ? b : a;
+            }
+        }
+        const auto in_range = [](int64_t x) {  // (only 8- and 16-bit data get here)
+            if constexpr (std::is_integral_v<T>)
+                return T(std::clamp<int64_t>(x, std::numeric_limits<T>::min(),
+                                             std::numeric_limits<T>::max()));
+            else
+                return T(x);
+        };
+        const T t0 = in_range(tables->t0), lmax = in_range(tables->lmax);
+        const auto candidate = [&](int u, int u1) {
+            const T lo = lo_c[u] < lo_c[u1] ? lo_c[u] : lo_c[u1];
+            const T hi = hi_c[u] < hi_c[u1] ? hi_c[u1] : hi_c[u];
+            return uint8_t((hi >= t0) & (lo <= lmax));
+        };
+        for (int u = 0; u + 1 < cols; ++u) keep[u] = candidate(u, u + 1);
+        keep[cols - 1] = candidate(cols - 1, cols - 1);  // the last cell reaches the padding
+        // Then the exact test on the candidates only, found 8 at a time (the bytes past
+        // cols are the zero padding of plan_slice).
+        for (int u0 = 0; u0 < cols; u0 += 8) {
+            uint64_t w;
+            std::memcpy(&w, keep + u0, sizeof w);
+            for (; w; w &= w - 1) {
+                const int u = u0 + __builtin_ctzll(w) / 8, u1 = std::min(u + 1, cols - 1);
+                const T lo = lo_c[u] < lo_c[u1] ? lo_c[u] : lo_c[u1];
+                const T hi = hi_c[u] < hi_c[u1] ? hi_c[u1] : hi_c[u];
+                keep[u] = first[lut_key(lo)] <= bins[lut_key(hi)];
+            }
         }
     }
 };
@@ -458,17 +519,22 @@ ShearWarpEncoding build_shearwarp_encoding(const Scene& scene, int axis, bool li
         // Pass 1: runs and sample counts per slice.
         tbb::parallel_for(tbb::blocked_range<int>(0, e.nw), [&](const tbb::blocked_range<int>& r) {
             Plane plane;
+            std::vector<T> columns;  // ValueKeep's scratch
             int64_t count = 0;
             for (int w = r.begin(); w != r.end(); ++w) {
                 SwSlice& slice = e.slices[size_t(w)];
                 if (!values.bin.empty()) {
+                    columns.resize(2 * size_t(e.nu));
                     const ValueKeep<T> keep{e,
                                             voxels + w * stride[e.axis],
                                             su,
                                             sv,
                                             values.bin.data(),
                                             values.first_relevant.data(),
-                                            values.relevant.data()};
+                                            values.relevant.data(),
+                                            &values,
+                                            columns.data(),
+                                            columns.data() + e.nu};
                     plan_slice(e, keep, plane, &slice);
                 } else {
                     gather_plane(volume, table, quantiser, field, e, w, &plane);
