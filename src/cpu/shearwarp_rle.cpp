@@ -144,21 +144,25 @@ VVIS_CPU_CLONES __attribute__((flatten)) void quantise_voxels(const Quantiser<T>
     for (size_t i = b; i != e; ++i) out[i] = quantiser.at(i);
 }
 
-// A slice's bins (pass 1): the density bin through the LUT where there is one, else from
-// the quantised density; gradient bins, where the TF has them, from the quantised gradient.
-// Both from the voxel field where there is one (the same values).
+// Rows [v_begin, v_end] of a slice's bins (pass 1; the plane is sized at row 0): the density
+// bin through the LUT where there is one, else from the quantised density; gradient bins,
+// where the TF has them, from the quantised gradient. Both from the voxel field where there
+// is one (the same values).
 template <class T>
-VVIS_CPU_CLONES __attribute__((flatten)) void gather_plane(
-    const Volume& volume, const MaterialTable& table, const Quantiser<T>& quantiser,
-    const SwSample* field, const ShearWarpEncoding& e, int64_t w, Plane* plane) {
+inline void gather_rows(const Volume& volume, const MaterialTable& table,
+                        const Quantiser<T>& quantiser, const SwSample* field,
+                        const ShearWarpEncoding& e, int64_t w, int v_begin, int v_end,
+                        Plane* plane) {
     const Dims d = volume.dims();
     const int64_t stride[3] = {1, d.x, d.x * d.y};
     const bool by_gradient = table.gradient_bins() > 1;
     const bool lut = !quantiser.lut->bin.empty();
     const size_t row = size_t(e.nu + 1);
-    plane->density_bin.resize(row * size_t(e.nv + 1));
-    if (by_gradient) plane->gradient_bin.resize(plane->density_bin.size());
-    for (int64_t v = 0; v <= e.nv; ++v) {
+    if (v_begin == 0) {
+        plane->density_bin.resize(row * size_t(e.nv + 1));
+        if (by_gradient) plane->gradient_bin.resize(plane->density_bin.size());
+    }
+    for (int64_t v = v_begin; v <= v_end; ++v) {
         const int64_t vc = std::min<int64_t>(v, e.nv - 1);
         const size_t base = size_t(w * stride[e.axis] + vc * stride[e.axis_v]);
         const size_t su = size_t(stride[e.axis_u]);
@@ -302,6 +306,25 @@ struct BinKeep {
     }
 };
 
+// BinKeep on bins gathered as the rows are planned (row v needs rows v and v + 1), so that
+// slices planned side by side (plan_slices) read the voxels side by side.
+template <class T>
+struct GatherKeep {
+    const Volume& volume;
+    const MaterialTable& table;
+    const Quantiser<T>& quantiser;
+    const SwSample* field;
+    const ShearWarpEncoding& e;
+    const SwRelevance& relevance;
+    bool by_gradient;
+    int64_t w;
+    Plane* plane;
+    void operator()(int v, uint8_t* keep) const {
+        gather_rows(volume, table, quantiser, field, e, w, v == 0 ? 0 : v + 1, v + 1, plane);
+        BinKeep{e, relevance, by_gradient, *plane}(v, keep);
+    }
+};
+
 // 8- and 16-bit data under a TF without gradient bins: the kept cells of row v straight from
 // the voxels, with no plane of bins. The density bin is non-decreasing in the stored value
 // (checked when the tables are made), so a cell's bins span [bin(min), bin(max)] of its
@@ -382,85 +405,101 @@ struct ValueKeep {
     }
 };
 
-// Pass 1 of a slice: the kept cells (or voxels) of every row (keep_row(v, keep)), and from
-// them the runs and row_begin, run.data counting from the slice's first sample.
-// Compiled for x86-64-v3 and the baseline (core/cpu_dispatch.h), everything inlined.
+constexpr int kSideBySide = 16;  // slices of axis 0 planned and filled together
+
+// Pass 1 of `count` slices side by side: for each row v, each slice's kept cells (or
+// voxels; keep_rows[g](v, keep)) and from them its runs and row_begin, run.data counting from
+// the slice's first sample. Side by side, because along axis 0 slice w + 1's voxels are the
+// neighbours of slice w's in memory: planned one after the other, each slice read a cache
+// line per voxel (sphere 256^3: 70 ms for axis 0 against 15 for axis 1). Compiled for
+// x86-64-v3 and the baseline (core/cpu_dispatch.h), everything inlined.
 template <class KeepRow>
-VVIS_CPU_CLONES __attribute__((flatten)) void plan_slice(const ShearWarpEncoding& e,
-                                                         const KeepRow& keep_row, Plane& p,
-                                                         SwSlice* slice) {
+VVIS_CPU_CLONES __attribute__((flatten)) void plan_slices(const ShearWarpEncoding& e,
+                                                          const KeepRow* keep_rows, Plane* planes,
+                                                          SwSlice* slices, int count) {
     // linear: cell rows 0..nv-1 and cells 0..nu-1 (the last ones reach into the padding,
     // used only where the sample sits exactly on the border voxel).
     const int rows = e.nv, cols = e.nu;
-    slice->row_begin.assign(size_t(rows) + 1, 0);
-    // keep: the kept cells of one row, then 8 zero bytes (the end of every run and word).
-    p.keep.assign(size_t(cols + 8), 0);
-    uint8_t* keep = p.keep.data();
-    p.runs.clear();
-    int64_t samples = 0;
-    for (int v = 0; v < rows; ++v) {
-        keep_row(v, keep);
-        // The runs of the row, 8 cells at a time: a run starts at the first kept cell (the
-        // lowest set byte of a word, little-endian) and ends at the next one not kept, found
-        // with a count of trailing zeros rather than a branch per cell.
-        const auto word = [&](int at) {
-            uint64_t w;
-            std::memcpy(&w, keep + at, sizeof w);
-            return w;
-        };
-        constexpr uint64_t kLow = 0x0101010101010101ull;  // keep bytes are 0 or 1
-        static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "cell u is byte u of a word");
-        for (int u = 0; u < cols;) {
-            const uint64_t w = word(u);
-            if (w == 0) {
-                u += 8;
-                continue;
-            }
-            u += __builtin_ctzll(w) / 8;
-            int end = u;
-            for (;;) {  // the zero padding ends the row
-                const uint64_t out = ~word(end) & kLow;
-                if (out) {
-                    end += __builtin_ctzll(out) / 8;
-                    break;
-                }
-                end += 8;
-            }
-            SwRun run;
-            run.start = u;
-            run.length = end - u;
-            run.data = samples;
-            // linear: the columns u..end, two samples each (shearwarp_rle.h).
-            samples += e.linear ? 2 * int64_t(end + 1 - u) : int64_t(end - u);
-            p.runs.push_back(run);
-            u = end;
-        }
-        slice->row_begin[size_t(v) + 1] = int32_t(p.runs.size());
+    for (int g = 0; g < count; ++g) {
+        slices[g].row_begin.assign(size_t(rows) + 1, 0);
+        slices[g].sample_count = 0;
+        // keep: the kept cells of one row, then 8 zero bytes (the end of every run and word).
+        planes[g].keep.assign(size_t(cols + 8), 0);
+        planes[g].runs.clear();
     }
-    slice->runs.assign(p.runs.begin(), p.runs.end());  // at its exact size
-    slice->sample_count = samples;
+    for (int v = 0; v < rows; ++v) {
+        for (int g = 0; g < count; ++g) {
+            Plane& p = planes[g];
+            uint8_t* keep = p.keep.data();
+            int64_t samples = slices[g].sample_count;
+            keep_rows[g](v, keep);
+            // The runs of the row, 8 cells at a time: a run starts at the first kept cell
+            // (the lowest set byte of a word, little-endian) and ends at the next one not
+            // kept, found with a count of trailing zeros rather than a branch per cell.
+            const auto word = [&](int at) {
+                uint64_t w;
+                std::memcpy(&w, keep + at, sizeof w);
+                return w;
+            };
+            constexpr uint64_t kLow = 0x0101010101010101ull;  // keep bytes are 0 or 1
+            static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "cell u is byte u of a word");
+            for (int u = 0; u < cols;) {
+                const uint64_t w = word(u);
+                if (w == 0) {
+                    u += 8;
+                    continue;
+                }
+                u += __builtin_ctzll(w) / 8;
+                int end = u;
+                for (;;) {  // the zero padding ends the row
+                    const uint64_t out = ~word(end) & kLow;
+                    if (out) {
+                        end += __builtin_ctzll(out) / 8;
+                        break;
+                    }
+                    end += 8;
+                }
+                SwRun run;
+                run.start = u;
+                run.length = end - u;
+                run.data = samples;
+                // linear: the columns u..end, two samples each (shearwarp_rle.h).
+                samples += e.linear ? 2 * int64_t(end + 1 - u) : int64_t(end - u);
+                p.runs.push_back(run);
+                u = end;
+            }
+            slices[g].row_begin[size_t(v) + 1] = int32_t(p.runs.size());
+            slices[g].sample_count = samples;
+        }
+    }
+    for (int g = 0; g < count; ++g)  // at their exact size
+        slices[g].runs.assign(planes[g].runs.begin(), planes[g].runs.end());
 }
 
-// Pass 2 of a slice: its samples into out (the slice's place in the encoding's buffer),
-// each from sample(v, u, &s) (copied from the voxel field, or quantised from the voxels for
-// the stored samples only); run.data becomes an index into that buffer (first: the
-// slice's first sample there).
+// Pass 2 of slices [w0, w1), side by side row by row as in plan_slices: their samples into
+// the encoding's buffer, each from sample(w, v, u, &s) (copied from the voxel field, or
+// quantised from the voxels for the stored samples only); run.data becomes an index into
+// that buffer (first[w]: slice w's first sample there).
 template <class Sample>
-VVIS_CPU_CLONES __attribute__((flatten)) void fill_slice(const ShearWarpEncoding& e,
-                                                         const Sample& sample, int64_t first,
-                                                         SwSample* out, SwSlice* slice) {
+VVIS_CPU_CLONES __attribute__((flatten)) void fill_slices(ShearWarpEncoding& e,
+                                                          const Sample& sample,
+                                                          const int64_t* first, int w0, int w1) {
     for (int v = 0; v < e.nv; ++v) {
-        for (int k = slice->row_begin[size_t(v)]; k < slice->row_begin[size_t(v) + 1]; ++k) {
-            SwRun& run = slice->runs[size_t(k)];
-            SwSample* o = out + run.data;
-            const int u = run.start, end = run.start + run.length;
-            if (e.linear) {
-                // Column by column, rows v and v + 1 side by side (shearwarp_rle.h).
-                for (int c = u; c <= end; ++c) sample(v, c, o++), sample(v + 1, c, o++);
-            } else {
-                for (int c = u; c < end; ++c) sample(v, c, o++);
+        for (int w = w0; w < w1; ++w) {
+            SwSlice& slice = e.slices[size_t(w)];
+            SwSample* out = e.samples.data() + first[w];
+            for (int k = slice.row_begin[size_t(v)]; k < slice.row_begin[size_t(v) + 1]; ++k) {
+                SwRun& run = slice.runs[size_t(k)];
+                SwSample* o = out + run.data;
+                const int u = run.start, end = run.start + run.length;
+                if (e.linear) {
+                    // Column by column, rows v and v + 1 side by side (shearwarp_rle.h).
+                    for (int c = u; c <= end; ++c) sample(w, v, c, o++), sample(w, v + 1, c, o++);
+                } else {
+                    for (int c = u; c < end; ++c) sample(w, v, c, o++);
+                }
+                run.data += first[w];
             }
-            run.data += first;
         }
     }
 }
@@ -516,53 +555,57 @@ ShearWarpEncoding build_shearwarp_encoding(const Scene& scene, int axis, bool li
         const Dims d = volume.dims();
         const int64_t stride[3] = {1, d.x, d.x * d.y};
         const size_t su = size_t(stride[e.axis_u]), sv = size_t(stride[e.axis_v]);
+        // Along axis 0 neighbouring slices are neighbouring voxels: both passes then take
+        // kSideBySide slices at a time, row by row (plan_slices); the others one at a time.
+        const int group = e.axis == 0 ? kSideBySide : 1;
+        const int groups = (e.nw + group - 1) / group;
         // Pass 1: runs and sample counts per slice.
-        tbb::parallel_for(tbb::blocked_range<int>(0, e.nw), [&](const tbb::blocked_range<int>& r) {
-            Plane plane;
-            std::vector<T> columns;  // ValueKeep's scratch
-            int64_t count = 0;
-            for (int w = r.begin(); w != r.end(); ++w) {
-                SwSlice& slice = e.slices[size_t(w)];
-                if (!values.bin.empty()) {
-                    columns.resize(2 * size_t(e.nu));
-                    const ValueKeep<T> keep{e,
-                                            voxels + w * stride[e.axis],
-                                            su,
-                                            sv,
-                                            values.bin.data(),
-                                            values.first_relevant.data(),
-                                            values.relevant.data(),
-                                            &values,
-                                            columns.data(),
-                                            columns.data() + e.nu};
-                    plan_slice(e, keep, plane, &slice);
-                } else {
-                    gather_plane(volume, table, quantiser, field, e, w, &plane);
-                    plan_slice(e, BinKeep{e, relevance, by_gradient, plane}, plane, &slice);
+        tbb::parallel_for(
+            tbb::blocked_range<int>(0, groups), [&](const tbb::blocked_range<int>& r) {
+                std::vector<Plane> planes(static_cast<size_t>(group));
+                std::vector<T> columns(2 *
+                                       size_t(e.nu));  // ValueKeep's scratch (one row at a time)
+                int64_t count = 0;
+                for (int gi = r.begin(); gi != r.end(); ++gi) {
+                    const int w0 = gi * group, n = std::min(group, e.nw - w0);
+                    SwSlice* slices = e.slices.data() + w0;
+                    if (!values.bin.empty()) {
+                        std::vector<ValueKeep<T>> keeps;
+                        for (int w = w0; w < w0 + n; ++w)
+                            keeps.push_back(ValueKeep<T>{
+                                e, voxels + w * stride[e.axis], su, sv, values.bin.data(),
+                                values.first_relevant.data(), values.relevant.data(), &values,
+                                columns.data(), columns.data() + e.nu});
+                        plan_slices(e, keeps.data(), planes.data(), slices, n);
+                    } else {
+                        std::vector<GatherKeep<T>> keeps;
+                        for (int w = w0; w < w0 + n; ++w)
+                            keeps.push_back(GatherKeep<T>{volume, table, quantiser, field, e,
+                                                          relevance, by_gradient, w,
+                                                          &planes[size_t(w - w0)]});
+                        plan_slices(e, keeps.data(), planes.data(), slices, n);
+                    }
+                    for (int g = 0; g < n; ++g)
+                        for (const SwRun& run : slices[g].runs) count += run.length;
                 }
-                for (const SwRun& run : slice.runs) count += run.length;
-            }
-            encoded += count;
-        });
+                encoded += count;
+            });
         std::vector<int64_t> first(size_t(e.nw) + 1, 0);
         for (int w = 0; w < e.nw; ++w)
             first[size_t(w) + 1] = first[size_t(w)] + e.slices[size_t(w)].sample_count;
         e.samples.resize(size_t(first.back()));  // default-initialised: every sample is written
         // Pass 2: the samples, copied from the voxel field or quantised where runs store them.
-        tbb::parallel_for(tbb::blocked_range<int>(0, e.nw), [&](const tbb::blocked_range<int>& r) {
-            for (int w = r.begin(); w != r.end(); ++w) {
-                SwSlice& slice = e.slices[size_t(w)];
-                if (slice.sample_count == 0) continue;
-                const size_t base = size_t(w * stride[e.axis]);
-                const auto sample = [&](int v, int u, SwSample* s) {
-                    const size_t idx = base + size_t(std::min(v, e.nv - 1)) * sv +
-                                       size_t(std::min(u, e.nu - 1)) * su;
-                    *s = field ? field[idx] : quantiser.at(idx);
-                };
-                fill_slice(e, sample, first[size_t(w)], e.samples.data() + first[size_t(w)],
-                           &slice);
-            }
-        });
+        const auto sample = [&](int w, int v, int u, SwSample* s) {
+            const size_t idx = size_t(w * stride[e.axis]) + size_t(std::min(v, e.nv - 1)) * sv +
+                               size_t(std::min(u, e.nu - 1)) * su;
+            *s = field ? field[idx] : quantiser.at(idx);
+        };
+        tbb::parallel_for(tbb::blocked_range<int>(0, groups),
+                          [&](const tbb::blocked_range<int>& r) {
+                              for (int gi = r.begin(); gi != r.end(); ++gi)
+                                  fill_slices(e, sample, first.data(), gi * group,
+                                              std::min(gi * group + group, e.nw));
+                          });
     });
     e.encoded = encoded;
     e.build_ms =
