@@ -303,9 +303,10 @@ int main(int argc, char** argv) {
                 const Image first = r.render(c.scene, view_at(0), s, &st);
                 const double voxels_ms = r.last_frame().voxels_ms;
                 const double voxels_mb =
-                    r.voxel_field()
-                        ? double(r.voxel_field()->samples.size() * sizeof(SwSample)) / 1e6
-                        : 0.0;
+                    r.voxel_field() ? double(r.voxel_field()->samples.size() * sizeof(SwSample) +
+                                             r.voxel_field()->x_major.size()) /
+                                          1e6
+                                    : 0.0;
                 Row row;
                 row.renderer = cfg.min_opacity > 0 ? "shearwarp min-opacity 0.05" : "shearwarp";
                 row.options = so;

@@ -296,8 +296,20 @@ TEST(ShearWarp, EncodingsAreCachedUntilTheClassificationChanges) {
 // Whether built from the voxel field or straight from the voxels and float gradients, an
 // encoding is the same bit for bit, for a 1D TF and one whose boxes bound the gradient
 // length (so pass 1 bins gradients too), on every axis in both modes.
+void voxel_field_encodings_agree(const Volume& v);
+
 TEST(ShearWarp, VoxelFieldGivesTheSameEncodings) {
-    const Volume v = make_marschner_lobb(24);
+    // A cube and an uneven 16-bit box (the field's x-major copy, which axis 0 is planned
+    // from, must not mix up its dimensions).
+    Volume uneven = make_noise({23, 11, 7}, VoxelType::UInt16, 5, 0, 65535);
+    voxel_field_encodings_agree(make_marschner_lobb(24));
+    voxel_field_encodings_agree(uneven);
+}
+
+// Encodings built with and without the voxel field are the same, bit for bit.
+void voxel_field_encodings_agree(const Volume& v) {
+    SCOPED_TRACE(std::to_string(v.dims().x) + "x" + std::to_string(v.dims().y) + "x" +
+                 std::to_string(v.dims().z));
     TfItem edge = box(0.3, 0.6, {0.1f, 0.1f, 0.1f}, 0.5, {0.5f, 0.4f, 0.3f});
     std::get<BoxItem>(edge.shape).gradient = {0.2, 0.7};
     TransferFunction by_gradient;

@@ -91,7 +91,7 @@ class ShearWarpRenderer : public Renderer {
     std::shared_ptr<const ShearWarpEncoding> encoding(const Scene& scene, int axis, bool linear,
                                                       bool* built = nullptr);
     // The voxel field the encodings were built from (null: none, as without gradients or
-    // where 8 bytes per voxel would take more than a quarter of the available memory).
+    // where 10 bytes per voxel would take more than a quarter of the available memory).
     std::shared_ptr<const SwVoxels> voxel_field() const { return voxels_; }
 
   private:

@@ -519,6 +519,26 @@ SwVoxels build_shearwarp_voxels(const Volume& volume, const GradientField* gradi
                           [&](const tbb::blocked_range<size_t>& r) {
                               quantise_voxels(quantiser, r.begin(), r.end(), out);
                           });
+        if constexpr (std::is_integral_v<T> && sizeof(T) <= 2) {
+            // x_major[y + ny (z + nz x)] = voxel (x, y, z), in 32 x 32 tiles of each z plane.
+            const Dims d = volume.dims();
+            field.x_major.resize(size_t(d.count()) * sizeof(T));
+            T* xm = reinterpret_cast<T*>(field.x_major.data());
+            constexpr int64_t kTile = 32;
+            tbb::parallel_for(tbb::blocked_range<int64_t>(0, d.z), [&](const auto& r) {
+                for (int64_t z = r.begin(); z != r.end(); ++z)
+                    for (int64_t y0 = 0; y0 < d.y; y0 += kTile)
+                        for (int64_t x0 = 0; x0 < d.x; x0 += kTile) {
+                            const int64_t y1 = std::min(y0 + kTile, d.y);
+                            const int64_t x1 = std::min(x0 + kTile, d.x);
+                            for (int64_t x = x0; x < x1; ++x) {
+                                T* o = xm + size_t(d.y * (z + d.z * x));
+                                const T* in = voxels + size_t(x + d.x * d.y * z);
+                                for (int64_t y = y0; y < y1; ++y) o[y] = in[size_t(y * d.x)];
+                            }
+                        }
+            });
+        }
     });
     field.build_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
@@ -559,6 +579,12 @@ ShearWarpEncoding build_shearwarp_encoding(const Scene& scene, int axis, bool li
         // kSideBySide slices at a time, row by row (plan_slices); the others one at a time.
         const int group = e.axis == 0 ? kSideBySide : 1;
         const int groups = (e.nw + group - 1) / group;
+        // ValueKeep along axis 0 reads the field's x-major copy where there is one.
+        const T* x_major =
+            e.axis == 0 && voxel_field && field &&
+                    voxel_field->x_major.size() == size_t(volume.dims().count()) * sizeof(T)
+                ? reinterpret_cast<const T*>(voxel_field->x_major.data())
+                : nullptr;
         // Pass 1: runs and sample counts per slice.
         tbb::parallel_for(
             tbb::blocked_range<int>(0, groups), [&](const tbb::blocked_range<int>& r) {
@@ -573,7 +599,10 @@ ShearWarpEncoding build_shearwarp_encoding(const Scene& scene, int axis, bool li
                         std::vector<ValueKeep<T>> keeps;
                         for (int w = w0; w < w0 + n; ++w)
                             keeps.push_back(ValueKeep<T>{
-                                e, voxels + w * stride[e.axis], su, sv, values.bin.data(),
+                                e,
+                                x_major ? x_major + size_t(w) * size_t(e.nu) * size_t(e.nv)
+                                        : voxels + w * stride[e.axis],
+                                x_major ? 1 : su, x_major ? size_t(e.nu) : sv, values.bin.data(),
                                 values.first_relevant.data(), values.relevant.data(), &values,
                                 columns.data(), columns.data() + e.nu});
                         plan_slices(e, keeps.data(), planes.data(), slices, n);

@@ -83,10 +83,15 @@ struct ShearWarpEncoding {
 // copied from: it depends on the volume and its gradients only, so after a TF edit the
 // encodings are rebuilt from it without reading and quantising the float gradients again
 // (as VolPack classifies from the raw voxels that vpVolumeNormals makes once per volume).
-// 8 bytes per voxel.
+// 8 bytes per voxel (+ 1 or 2 for x_major).
 struct SwVoxels {
     LargeVector<SwSample> samples;
-    double build_ms = 0;
+    // 8- and 16-bit data: the stored values again, slice after slice along axis 0 with rows
+    // of y (index y + ny (z + nz x)), so that planning axis 0's runs reads rows as the other
+    // axes do (in the volume's own order a slice of axis 0 takes a cache line per voxel).
+    // Empty for other data.
+    LargeVector<uint8_t> x_major;
+    double build_ms = 0;  // both
 };
 SwVoxels build_shearwarp_voxels(const Volume& volume, const GradientField* gradients);
 
