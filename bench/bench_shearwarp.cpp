@@ -189,6 +189,10 @@ int main(int argc, char** argv) {
                      "  [--threads 1,2] [--no-reference] [--no-volpack] [--grid-limit]\n");
         return 2;
     }
+    if (grid_limit && !with_reference)
+        std::fprintf(stderr,
+                     "bench_shearwarp: --grid-limit needs the reference: ignored with "
+                     "--no-reference\n");
     const int size = opts.size, views = opts.views, runs = opts.runs;
     const std::string& sample = opts.sample;
     const std::string& out = opts.out;

@@ -299,11 +299,12 @@ TEST(ShearWarp, EncodingsAreCachedUntilTheClassificationChanges) {
 void voxel_field_encodings_agree(const Volume& v);
 
 TEST(ShearWarp, VoxelFieldGivesTheSameEncodings) {
-    // A cube and an uneven 16-bit box (the field's x-major copy, which axis 0 is planned
-    // from, must not mix up its dimensions).
+    // A cube, an uneven 16-bit box (the field's x-major copy, which axis 0 is planned from,
+    // must not mix up its dimensions) and signed data.
     Volume uneven = make_noise({23, 11, 7}, VoxelType::UInt16, 5, 0, 65535);
     voxel_field_encodings_agree(make_marschner_lobb(24));
     voxel_field_encodings_agree(uneven);
+    voxel_field_encodings_agree(signed_marschner_lobb(19));  // int16 from -16384
 }
 
 // Encodings built with and without the voxel field are the same, bit for bit.

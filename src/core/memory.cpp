@@ -1,6 +1,5 @@
 #include "core/memory.h"
 
-#include <malloc.h>
 #include <sys/mman.h>
 
 #include <algorithm>
@@ -10,6 +9,9 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#ifdef __GLIBC__  // (defined by the C headers above)
+#include <malloc.h>
+#endif
 
 namespace vvis {
 
@@ -27,8 +29,10 @@ size_t round_up(size_t bytes) {
 // of a 34 ms rebuild of Marschner-Lobb's encoding; ~10 % of a 3 ms shear-warp frame). A
 // request takes the smallest kept block that holds it and is at most twice its size (its
 // true size is remembered, so it goes back whole); at most kCacheSlots blocks of at most
-// kCacheBlock bytes and kCacheBytes in all, and no more than an eighth of the available
-// memory, are kept, the oldest given back first; larger blocks (volumes) go straight back.
+// kCacheBlock bytes and kCacheBytes in all are kept, the oldest given back first, and a
+// block over kSmallBlock only while the cache stays within an eighth of the available
+// memory (available_memory_bytes, which counts free swap; blocks up to kSmallBlock, such as
+// images, skip that check, which reads /proc); larger blocks (volumes) go straight back.
 // Off under AddressSanitizer, so that it still sees every use after free.
 #if defined(__SANITIZE_ADDRESS__)
 #define VVIS_BLOCK_CACHE 0
@@ -128,9 +132,11 @@ void release_cached_blocks() {
         }
     }
     for (void* q : blocks) std::free(q);
+#ifdef __GLIBC__
     // And what the C heap holds free (glibc serves large requests from its heap once its
     // mmap threshold has grown): the next large allocation then gets fresh pages.
     malloc_trim(0);
+#endif
 }
 
 void* allocate_large(size_t bytes) {

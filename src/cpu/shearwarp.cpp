@@ -472,7 +472,7 @@ Image ShearWarpRenderer::render(const Scene& scene, const View& view,
     // sw_warp writes every pixel: no zero fill needed.
     Image image = Image::uninitialized(view.width, view.height);
     const auto composite_start = std::chrono::steady_clock::now();
-    // The intermediate image comes uninitialised (for 1..32 MiB a reused block, without
+    // The intermediate image comes uninitialised (from 1 MiB a reused block, without
     // page faults; core/memory.h): each
     // task zeroes its own scanlines before compositing them, in parallel and into the
     // cache the composite then works in.

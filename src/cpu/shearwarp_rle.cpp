@@ -52,12 +52,13 @@ inline int round_away(double q) {
     return q >= 0 ? int(q + 0.5) : -int(0.5 - q);
 }
 
-// One slice's material-table bins on the padded (nu+1) x (nv+1) grid (pass 1), with the
-// scratch of plan_slice. Gradient bins only where the TF has them.
+// Two rows (v and v + 1, at v % 2 and (v + 1) % 2) of one slice's material-table bins on the
+// padded (nu+1) x (nv+1) grid (pass 1), with the scratch of plan_slices. Gradient bins only
+// where the TF has them.
 struct Plane {
     std::vector<uint16_t> density_bin, gradient_bin;
-    std::vector<uint8_t> keep;  // scratch of plan_slice
-    std::vector<SwRun> runs;    // scratch of plan_slice
+    std::vector<uint8_t> keep;  // scratch of plan_slices
+    std::vector<SwRun> runs;    // scratch of plan_slices
 };
 
 // The quantised gradient of a voxel: g / max length * 32767, rounded half away from zero
@@ -144,7 +145,8 @@ VVIS_CPU_CLONES __attribute__((flatten)) void quantise_voxels(const Quantiser<T>
     for (size_t i = b; i != e; ++i) out[i] = quantiser.at(i);
 }
 
-// Rows [v_begin, v_end] of a slice's bins (pass 1; the plane is sized at row 0): the density
+// Rows [v_begin, v_end] of a slice's bins (pass 1; the two-row plane is sized at row 0), each
+// at row v % 2 of the plane: the density
 // bin through the LUT where there is one, else from the quantised density; gradient bins,
 // where the TF has them, from the quantised gradient. Both from the voxel field where there
 // is one (the same values).
@@ -159,7 +161,7 @@ inline void gather_rows(const Volume& volume, const MaterialTable& table,
     const bool lut = !quantiser.lut->bin.empty();
     const size_t row = size_t(e.nu + 1);
     if (v_begin == 0) {
-        plane->density_bin.resize(row * size_t(e.nv + 1));
+        plane->density_bin.resize(2 * row);
         if (by_gradient) plane->gradient_bin.resize(plane->density_bin.size());
     }
     for (int64_t v = v_begin; v <= v_end; ++v) {
@@ -168,7 +170,7 @@ inline void gather_rows(const Volume& volume, const MaterialTable& table,
         const size_t su = size_t(stride[e.axis_u]);
         for (int64_t u = 0; u <= e.nu; ++u) {
             const size_t idx = base + size_t(std::min<int64_t>(u, e.nu - 1)) * su;
-            const size_t at = size_t(v) * row + size_t(u);
+            const size_t at = size_t(v % 2) * row + size_t(u);
             if (lut && !by_gradient) {  // (ValueKeep's case, where its bins are not monotonic)
                 plane->density_bin[at] = quantiser.lut->bin[lut_key(quantiser.voxels[idx])];
                 continue;
@@ -265,7 +267,7 @@ inline int upper(int a, int b) {
     return hi;
 }
 
-// The kept cells (or voxels) of row v from the slice's bins (Plane, gather_plane).
+// The kept cells (or voxels) of row v from the slice's bins (Plane, gather_rows).
 struct BinKeep {
     const ShearWarpEncoding& e;
     const SwRelevance& relevance;
@@ -274,7 +276,7 @@ struct BinKeep {
     void operator()(int v, uint8_t* keep) const {
         const size_t row = size_t(e.nu + 1);
         const int cols = e.nu;
-        const size_t r0 = size_t(v) * row, r1 = r0 + row;
+        const size_t r0 = size_t(v % 2) * row, r1 = size_t((v + 1) % 2) * row;
         const uint16_t *d_0 = p.density_bin.data() + r0, *d_1 = p.density_bin.data() + r1;
         if (e.linear && by_gradient) {
             const uint16_t *g_0 = p.gradient_bin.data() + r0, *g_1 = p.gradient_bin.data() + r1;

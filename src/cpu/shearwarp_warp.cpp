@@ -18,6 +18,9 @@ namespace vvis {
 
 namespace {
 constexpr double kMargin = 1e-4;  // pixels: closer than this to the hull's edge -> exact test
+// Intermediate pixels: the clip to the touched pixels keeps positions this close outside,
+// so that the rounding of a position (~1e-13 here) never cuts a tap of nonzero weight.
+constexpr double kTapMargin = 1e-6;
 
 // An RGBA pixel as one SSE vector (GCC/Clang vector extensions).
 typedef float v4f __attribute__((vector_size(16)));
@@ -189,7 +192,8 @@ VVIS_CPU_CLONES __attribute__((flatten)) void warp_rows(const WarpRows& a, int r
                                  int(std::floor(std::max(ya, yb))) + 1, &lo_x, &hi_x))
                 first = 1, last = 0;
             else
-                clip_line(bx, dxx, double(lo_x) - 1, double(hi_x) + 1, &first, &last);
+                clip_line(bx, dxx, double(lo_x) - 1 - kTapMargin, double(hi_x) + 1 + kTapMargin,
+                          &first, &last);
         }
         float* out = image->pixel(0, py);
         // Every pixel is written (the image comes without a zero fill): empty outside
@@ -316,7 +320,8 @@ void sw_warp(const SwFactor& f, const Camera& camera, const double box_max[3],
         X0 = std::min(X0, lo_y), X1 = std::max(X1, hi_y);
         Y0 = std::min(Y0, y), Y1 = y;
     }
-    if (X0 > X1) X0 = Y0 = 1, X1 = Y1 = 0;  // nothing touched: every pixel is cut off
+    // Nothing touched: the box is (0, 1)^2, and the per-row hull cuts every pixel.
+    if (X0 > X1) X0 = Y0 = 1, X1 = Y1 = 0;
     const SwTouched touched(cover);
     const SwFootprint footprint(camera, box_max);
     const float* in = inter;
@@ -336,10 +341,10 @@ void sw_warp(const SwFactor& f, const Camera& camera, const double box_max[3],
                         dyx,
                         dxy,
                         dyy,
-                        double(X0) - 1,
-                        double(X1) + 1,
-                        double(Y0) - 1,
-                        double(Y1) + 1,
+                        double(X0) - 1 - kTapMargin,
+                        double(X1) + 1 + kTapMargin,
+                        double(Y0) - 1 - kTapMargin,
+                        double(Y1) + 1 + kTapMargin,
                         &touched,
                         &footprint,
                         image};
