@@ -29,7 +29,8 @@
 //  4. Warp the intermediate image to the final image (make_camera: pixel for pixel the
 //     ray casters' view) with bilinear filtering (shearwarp_warp.h): the affine map is
 //     evaluated per pixel from the row's start and each row is clipped analytically to the
-//     footprint of the box, instead of a ray and a box clip per pixel.
+//     footprint of the box, instead of a ray and a box clip per pixel, and to the pixels
+//     whose taps can reach an intermediate pixel the composite touched (the others are 0).
 // Parallel over intermediate scanlines; each scanline is computed on its own, so the
 // image does not depend on the thread count.
 //
