@@ -530,23 +530,21 @@ int main(int argc, char** argv) {
             notes.push_back(buf);
             if (fast)
                 notes.push_back(interleaved_target2(c.name, c.scene, *fast, views, runs, view_at));
-            std::snprintf(buf, sizeof buf,
-                          "%s: target 3 (RLE build no slower than VolPack's %.1f ms, fresh "
-                          "pages): shearwarp linear/1 thread first axis %.1f ms, all 3 axes "
-                          "%.1f ms -> %s",
-                          c.name.c_str(), vp->setup_ms, sw1->setup_ms, sw1->setup_all_ms,
-                          sw1->setup_all_ms <= vp->setup_ms ? "holds (3 axes)"
-                          : sw1->setup_ms <= vp->setup_ms   ? "holds for one axis only"
-                                                            : "misses");
-            notes.push_back(buf);
-            std::snprintf(buf, sizeof buf,
-                          "%s: target 3 after a TF edit (freed blocks reused): VolPack %.1f ms, "
-                          "shearwarp linear/1 thread first axis %.1f ms, all 3 axes %.1f ms -> %s",
-                          c.name.c_str(), vp->rebuild_ms, sw1->rebuild_ms, sw1->rebuild_all_ms,
-                          sw1->rebuild_all_ms <= vp->rebuild_ms ? "holds (3 axes)"
-                          : sw1->rebuild_ms <= vp->rebuild_ms   ? "holds for one axis only"
-                                                                : "misses");
-            notes.push_back(buf);
+            // Target 3 on fresh pages and after a TF edit: the first axis and all three.
+            const auto target3 = [&](const char* when, double volpack, double first, double all) {
+                std::snprintf(buf, sizeof buf,
+                              "%s: target 3 %s: VolPack %.1f ms, shearwarp linear/1 thread first "
+                              "axis %.1f ms, all 3 axes %.1f ms -> %s",
+                              c.name.c_str(), when, volpack, first, all,
+                              all <= volpack     ? "holds (3 axes)"
+                              : first <= volpack ? "holds for one axis only"
+                                                 : "misses");
+                notes.push_back(buf);
+            };
+            target3("(RLE build no slower than VolPack's, fresh pages)", vp->setup_ms,
+                    sw1->setup_ms, sw1->setup_all_ms);
+            target3("after a TF edit (freed blocks reused)", vp->rebuild_ms, sw1->rebuild_ms,
+                    sw1->rebuild_all_ms);
         }
 #endif
     }
