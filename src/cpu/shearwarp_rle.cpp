@@ -1,4 +1,10 @@
 // Building the shear-warp run-length encodings (shearwarp_rle.h).
+//
+// Index: [relevance] the material table's relevant cells; [quantise] samples as the
+// encodings store them; [keep] which cells (or voxels) of a row are kept: from bins
+// (BinKeep, GatherKeep) or straight from 8/16-bit values (ValueKeep); [passes] runs (pass
+// 1) and samples (pass 2) of slices side by side; [field] the voxel field; [build] an axis'
+// encoding.
 #include "cpu/shearwarp_rle.h"
 
 #include <tbb/blocked_range.h>
@@ -17,6 +23,7 @@
 
 namespace vvis {
 
+// ---- [relevance] ----
 SwRelevance::SwRelevance(const MaterialTable& table, double sx, double min_opacity)
     : nd_(table.density_bins()), ng_(table.gradient_bins()) {
     cell_.assign(size_t(nd_) * size_t(ng_), 0);
@@ -47,19 +54,11 @@ size_t ShearWarpEncoding::byte_count() const {
 
 namespace {
 
+// ---- [quantise] ----
 // lround for |q| < 2^31 without the libm call (half away from zero).
 inline int round_away(double q) {
     return q >= 0 ? int(q + 0.5) : -int(0.5 - q);
 }
-
-// Two rows (v and v + 1, at v % 2 and (v + 1) % 2) of one slice's material-table bins on the
-// padded (nu+1) x (nv+1) grid (pass 1), with the scratch of plan_slices. Gradient bins only
-// where the TF has them.
-struct Plane {
-    std::vector<uint16_t> density_bin, gradient_bin;
-    std::vector<uint8_t> keep;  // scratch of plan_slices
-    std::vector<SwRun> runs;    // scratch of plan_slices
-};
 
 // The quantised gradient of a voxel: g / max length * 32767, rounded half away from zero
 // as round_away, without its branch (q - 0.5 is exactly -(0.5 - q), and a truncation of a
@@ -144,6 +143,16 @@ VVIS_CPU_CLONES __attribute__((flatten)) void quantise_voxels(const Quantiser<T>
                                                               size_t b, size_t e, SwSample* out) {
     for (size_t i = b; i != e; ++i) out[i] = quantiser.at(i);
 }
+
+// ---- [keep] ----
+// Two rows (v and v + 1, at v % 2 and (v + 1) % 2) of one slice's material-table bins on the
+// padded (nu+1) x (nv+1) grid (pass 1), with the scratch of plan_slices. Gradient bins only
+// where the TF has them.
+struct Plane {
+    std::vector<uint16_t> density_bin, gradient_bin;
+    std::vector<uint8_t> keep;  // scratch of plan_slices
+    std::vector<SwRun> runs;    // scratch of plan_slices
+};
 
 // Rows [v_begin, v_end] of a slice's bins (pass 1; the two-row plane is sized at row 0), each
 // at row v % 2 of the plane: the density
@@ -407,6 +416,7 @@ struct ValueKeep {
     }
 };
 
+// ---- [passes] ----
 constexpr int kSideBySide = 16;  // slices of axis 0 planned and filled together
 
 // Pass 1 of `count` slices side by side: for each row v, each slice's kept cells (or
@@ -508,6 +518,7 @@ VVIS_CPU_CLONES __attribute__((flatten)) void fill_slices(ShearWarpEncoding& e,
 
 }  // namespace
 
+// ---- [field] ----
 SwVoxels build_shearwarp_voxels(const Volume& volume, const GradientField* gradients) {
     const auto start = std::chrono::steady_clock::now();
     SwVoxels field;
@@ -547,6 +558,7 @@ SwVoxels build_shearwarp_voxels(const Volume& volume, const GradientField* gradi
     return field;
 }
 
+// ---- [build] ----
 ShearWarpEncoding build_shearwarp_encoding(const Scene& scene, int axis, bool linear,
                                            double min_opacity, const SwVoxels* voxel_field) {
     const auto start = std::chrono::steady_clock::now();
