@@ -155,10 +155,9 @@ struct Plane {
 };
 
 // Rows [v_begin, v_end] of a slice's bins (pass 1; the two-row plane is sized at row 0), each
-// at row v % 2 of the plane: the density
-// bin through the LUT where there is one, else from the quantised density; gradient bins,
-// where the TF has them, from the quantised gradient. Both from the voxel field where there
-// is one (the same values).
+// at row v % 2 of the plane: the density bin through the LUT where there is one, else from
+// the quantised density; gradient bins, where the TF has them, from the quantised gradient.
+// Both from the voxel field where there is one (the same values).
 template <class T>
 inline void gather_rows(const Volume& volume, const MaterialTable& table,
                         const Quantiser<T>& quantiser, const SwSample* field,
@@ -402,7 +401,7 @@ struct ValueKeep {
         for (int u = 0; u + 1 < cols; ++u) keep[u] = candidate(u, u + 1);
         keep[cols - 1] = candidate(cols - 1, cols - 1);  // the last cell reaches the padding
         // Then the exact test on the candidates only, found 8 at a time (the bytes past
-        // cols are the zero padding of plan_slice).
+        // cols are the zero padding of plan_slices).
         for (int u0 = 0; u0 < cols; u0 += 8) {
             uint64_t w;
             std::memcpy(&w, keep + u0, sizeof w);
