@@ -1,10 +1,10 @@
 // Building the shear-warp run-length encodings (shearwarp_rle.h).
 //
-// Index: [relevance] the material table's relevant cells; [quantise] samples as the
-// encodings store them; [keep] which cells (or voxels) of a row are kept: from bins
-// (BinKeep, GatherKeep) or straight from 8/16-bit values (ValueKeep); [passes] runs (pass
-// 1) and samples (pass 2) of slices side by side; [field] the voxel field; [build] an axis'
-// encoding.
+// Index: [relevance] the material table's relevant cells; [keep] which cells (or voxels) of
+// a row are kept: from bins (BinKeep, GatherKeep) or straight from 8/16-bit values
+// (ValueKeep); [passes] runs (pass 1) and samples (pass 2) of slices side by side; [build]
+// an axis' encoding. Samples are quantised as shearwarp_quantise.h says; the voxel field is
+// built in shearwarp_voxels.cpp.
 #include "cpu/shearwarp_rle.h"
 
 #include <tbb/blocked_range.h>
@@ -20,6 +20,7 @@
 
 #include "classify/optics.h"
 #include "core/cpu_dispatch.h"
+#include "cpu/shearwarp_quantise.h"
 
 namespace vvis {
 
@@ -54,95 +55,10 @@ size_t ShearWarpEncoding::byte_count() const {
 
 namespace {
 
-// ---- [quantise] ----
-// lround for |q| < 2^31 without the libm call (half away from zero).
-inline int round_away(double q) {
-    return q >= 0 ? int(q + 0.5) : -int(0.5 - q);
-}
-
-// The quantised gradient of a voxel: g / max length * 32767, rounded half away from zero
-// as round_away, without its branch (q - 0.5 is exactly -(0.5 - q), and a truncation of a
-// negation is the negation of the truncation): the gradients' signs are random, and the
-// branch was mispredicted about every other component (this and the clones: voxel field of
-// the bundled sample 22.9 -> 4.7 ms).
-inline void quantise_gradient(const float3& g, double inv_gmax, SwSample* s) {
-    const double q[3] = {g.x * inv_gmax, g.y * inv_gmax, g.z * inv_gmax};
-    for (int a = 0; a < 3; ++a) {
-        const double c = std::clamp(q[a], -32767.0, 32767.0);
-        s->g[a] = int16_t(int(c + std::copysign(0.5, c)));
-    }
-}
-
-// Per stored value of 8- and 16-bit data: the quantised density and its density bin, so
-// each voxel costs one lookup (the same values as computing them per voxel).
-struct DensityLut {
-    std::vector<uint16_t> density, bin;
-};
-
-template <class T>
-size_t lut_key(T value) {
-    if constexpr (std::is_integral_v<T>)
-        return size_t(std::make_unsigned_t<T>(value));
-    else
-        return 0;
-}
-
-template <class T>
-DensityLut density_lut(const Volume& volume, const MaterialTable* table) {
-    DensityLut lut;
-    if constexpr (std::is_integral_v<T> && sizeof(T) <= 2) {
-        const size_t n = size_t(1) << (8 * sizeof(T));
-        lut.density.resize(n);
-        if (table) lut.bin.resize(n);
-        const double scale = volume.density_scale(), offset = volume.density_offset();
-        for (size_t k = 0; k < n; ++k) {
-            const T value = T(std::is_signed_v<T> ? int64_t(k) - int64_t(n / 2) : int64_t(k));
-            const size_t at = size_t(std::make_unsigned_t<T>(value));
-            const double density = density_of(value, scale, offset);
-            lut.density[at] = uint16_t(std::lround(density * 65535.0));
-            if (table)
-                lut.bin[at] =
-                    uint16_t(table->density_bin(float(lut.density[at]) * (1.0f / 65535.0f)));
-        }
-    }
-    return lut;
-}
-
-// Quantised samples of the voxels, as the encodings store them: density round(density *
-// 65535) (through the LUT for 8- and 16-bit data), gradient as quantise_gradient (0 without
-// gradients). One definition for the voxel field and for encodings built without it.
-template <class T>
-struct Quantiser {
-    const T* voxels = nullptr;
-    const DensityLut* lut = nullptr;
-    double scale = 1, offset = 0;
-    const float3* gradient = nullptr;  // null: no gradients
-    double inv_gmax = 0;               // 32767 / max gradient length
-    Quantiser(const Volume& volume, const GradientField* gradients, const T* v, const DensityLut& l)
-        : voxels(v), lut(&l), scale(volume.density_scale()), offset(volume.density_offset()) {
-        if (gradients && !gradients->empty()) {
-            gradient = gradients->gradient.data();
-            inv_gmax = gradients->max_length > 0 ? 32767.0 / gradients->max_length : 0.0;
-        }
-    }
-    uint16_t density(size_t idx) const {
-        if (!lut->density.empty()) return lut->density[lut_key(voxels[idx])];
-        return uint16_t(round_away(density_of(voxels[idx], scale, offset) * 65535.0));
-    }
-    SwSample at(size_t idx) const {
-        SwSample s{};
-        s.density = density(idx);
-        if (gradient) quantise_gradient(gradient[idx], inv_gmax, &s);
-        return s;
-    }
-};
-
-// The voxel field's samples [b, e) (compiled for x86-64-v3 and the baseline).
-template <class T>
-VVIS_CPU_CLONES __attribute__((flatten)) void quantise_voxels(const Quantiser<T>& quantiser,
-                                                              size_t b, size_t e, SwSample* out) {
-    for (size_t i = b; i != e; ++i) out[i] = quantiser.at(i);
-}
+using sw_quantise::density_lut;
+using sw_quantise::DensityLut;
+using sw_quantise::lut_key;
+using sw_quantise::Quantiser;
 
 // ---- [keep] ----
 // Two rows (v and v + 1, at v % 2 and (v + 1) % 2) of one slice's material-table bins on the
@@ -516,46 +432,6 @@ VVIS_CPU_CLONES __attribute__((flatten)) void fill_slices(ShearWarpEncoding& e,
 }
 
 }  // namespace
-
-// ---- [field] ----
-SwVoxels build_shearwarp_voxels(const Volume& volume, const GradientField* gradients) {
-    const auto start = std::chrono::steady_clock::now();
-    SwVoxels field;
-    field.samples.resize(size_t(volume.dims().count()));
-    visit_voxels(volume, [&](const auto* voxels) {
-        using T = std::remove_cv_t<std::remove_pointer_t<decltype(voxels)>>;
-        const DensityLut lut = density_lut<T>(volume, nullptr);
-        const Quantiser<T> quantiser(volume, gradients, voxels, lut);
-        SwSample* out = field.samples.data();
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, field.samples.size(), size_t(1) << 16),
-                          [&](const tbb::blocked_range<size_t>& r) {
-                              quantise_voxels(quantiser, r.begin(), r.end(), out);
-                          });
-        if constexpr (std::is_integral_v<T> && sizeof(T) <= 2) {
-            // x_major[y + ny (z + nz x)] = voxel (x, y, z), in 32 x 32 tiles of each z plane.
-            const Dims d = volume.dims();
-            field.x_major.resize(size_t(d.count()) * sizeof(T));
-            T* xm = reinterpret_cast<T*>(field.x_major.data());
-            constexpr int64_t kTile = 32;
-            tbb::parallel_for(tbb::blocked_range<int64_t>(0, d.z), [&](const auto& r) {
-                for (int64_t z = r.begin(); z != r.end(); ++z)
-                    for (int64_t y0 = 0; y0 < d.y; y0 += kTile)
-                        for (int64_t x0 = 0; x0 < d.x; x0 += kTile) {
-                            const int64_t y1 = std::min(y0 + kTile, d.y);
-                            const int64_t x1 = std::min(x0 + kTile, d.x);
-                            for (int64_t x = x0; x < x1; ++x) {
-                                T* o = xm + size_t(d.y * (z + d.z * x));
-                                const T* in = voxels + size_t(x + d.x * d.y * z);
-                                for (int64_t y = y0; y < y1; ++y) o[y] = in[size_t(y * d.x)];
-                            }
-                        }
-            });
-        }
-    });
-    field.build_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    return field;
-}
 
 // ---- [build] ----
 ShearWarpEncoding build_shearwarp_encoding(const Scene& scene, int axis, bool linear,
