@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <type_traits>
 
 #include "classify/optics.h"
 #include "core/cpu_dispatch.h"
@@ -81,12 +82,14 @@ constexpr int kSpecularIntervals = 1024;
 
 struct ViewTables {
     std::vector<ViewMaterial> materials;
-    std::vector<float> specular;  // (kSpecularIntervals + 1) per glossiness
+    std::vector<uint8_t> visible;  // materials[i].visible, dense: the linear walk's test
+    std::vector<float> specular;   // (kSpecularIntervals + 1) per glossiness
 };
 
 ViewTables view_tables(const MaterialTable& table, const SwRelevance& relevance, double delta) {
     ViewTables t;
     t.materials.resize(size_t(table.density_bins()) * size_t(table.gradient_bins()));
+    t.visible.assign(t.materials.size(), 0);
     std::vector<float> glossiness;
     for (int g = 0; g < table.gradient_bins(); ++g) {
         for (int d = 0; d < table.density_bins(); ++d) {
@@ -101,6 +104,7 @@ ViewTables view_tables(const MaterialTable& table, const SwRelevance& relevance,
                 out[k][2] = terms[k]->b * w;
             vm.alpha = float(segment_alpha(m.tau, delta));
             vm.visible = true;
+            t.visible[size_t(g) * size_t(table.density_bins()) + size_t(d)] = 1;
             vm.lit = m.needs_lighting();
             if (!(m.specular == Rgb{})) {
                 const auto it = std::find(glossiness.begin(), glossiness.end(), m.glossiness);
@@ -122,6 +126,7 @@ struct CompositeContext {
     const ShearWarpEncoding* encoding;
     const MaterialTable* table;
     const ViewMaterial* materials;
+    const uint8_t* visible;
     const float* specular;
     Factor factor;
     float light[3];
@@ -307,7 +312,29 @@ void composite_step(const CompositeContext& c, int y, int step, const SliceSpan&
             ++counts->samples;
             // Kept for the second pass only if visible: appended without a branch.
             pending[n] = Pending{g, x, mi};
-            n += c.materials[size_t(mi)].visible;
+            n += c.visible[size_t(mi)];
+        };
+        // Intermediate scale 1 (the default): pixel x of run [a, a + len) samples cell
+        // a + (x - a - first) at u offset fu = first + cu, the same for the whole slice row,
+        // so the weights are the row's four products (the standard shear-warp property,
+        // Lacroute & Levoy 1994 section 3.1) and the taps follow x.
+        const float fu1 = std::clamp(float(span.first + cu), 0.0f, 1.0f);
+        const float w00 = (1 - fu1) * (1 - fv), w10 = fu1 * (1 - fv), w01 = (1 - fu1) * fv,
+                    w11 = fu1 * fv;
+        // by_gradient: the TF has gradient bins (else the squared length is not needed).
+        const auto sample1 = [&](const SwRun& run, int x, auto by_gradient) {
+            const SwSample* t = e.samples.data() + run.data + 2 * (x - run.start - span.first);
+            const v4f m =
+                lanes(t[0]) * w00 + lanes(t[2]) * w10 + lanes(t[1]) * w01 + lanes(t[3]) * w11;
+            const v4f g = e.gradients ? m : v4f{0, 0, 0, 0};
+            int mi = c.table->density_bin(m[0] * (1.0f / 65535.0f));
+            if constexpr (decltype(by_gradient)::value) {
+                const float gg = g[1] * g[1] + g[2] * g[2] + g[3] * g[3];
+                mi += c.table->gradient_bin(std::sqrt(gg) * (1.0f / 32767.0f)) *
+                      c.table->density_bins();
+            }
+            pending[n] = Pending{g, x, mi};
+            n += c.visible[size_t(mi)];
         };
         // Two passes: the walk classifies every sample and keeps the visible ones, then
         // those are shaded and composited. A narrow TF band leaves most samples of the
@@ -316,7 +343,25 @@ void composite_step(const CompositeContext& c, int y, int step, const SliceSpan&
         // whole chain from the taps to the material; here nothing waits on it. Each pixel
         // gets at most one sample of the row and the walk only moves right, so setting the
         // links of the pixels made opaque afterwards changes nothing.
-        walk_runs(slice, kb, ke, f.scale, span.first, x_first, x_hi, next, sample);
+        if (f.scale == 1) {
+            const int64_t before = counts->samples;
+            int64_t walked = 0;
+            if (c.by_gradient)
+                walk_runs(slice, kb, ke, 1, span.first, x_first, x_hi, next,
+                          [&](const SwRun& run, int x) {
+                              ++walked;
+                              sample1(run, x, std::true_type{});
+                          });
+            else
+                walk_runs(slice, kb, ke, 1, span.first, x_first, x_hi, next,
+                          [&](const SwRun& run, int x) {
+                              ++walked;
+                              sample1(run, x, std::false_type{});
+                          });
+            counts->samples = before + walked;
+        } else {
+            walk_runs(slice, kb, ke, f.scale, span.first, x_first, x_hi, next, sample);
+        }
         for (int i = 0; i < n; ++i) {
             const Pending& q = pending[i];
             if (shade_composite(c, c.materials[size_t(q.material)], q.g[1], q.g[2], q.g[3],
@@ -484,6 +529,7 @@ Image ShearWarpRenderer::render(const Scene& scene, const View& view,
     CompositeContext c{enc.get(),
                        &table,
                        tables.materials.data(),
+                       tables.visible.data(),
                        tables.specular.data(),
                        f,
                        {0, 0, 0},
