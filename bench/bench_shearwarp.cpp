@@ -91,8 +91,9 @@ void print_row(const std::string& name, const Row& r) {
 // Target 2 again with the two renderers interleaved frame by frame (the chosen 2-thread
 // shearwarp row, VolPack RGB at its defaults), so that the machine's drift over the
 // seconds between the table's rows (frame times of one binary vary by about +-20 % here)
-// falls on both alike: per round the mean over the views, then the median over 2 x runs
-// rounds.
+// falls on both alike: per round the mean over the views and the ratio of the two, then the
+// medians over 2 x runs rounds (the verdict from the median ratio: a ratio of two frames a
+// millisecond apart is what the machine's drift disturbs least).
 template <class ViewAt>
 std::string interleaved_target2(const std::string& name, const Scene& scene, const Row& fast,
                                 int views, int runs, const ViewAt& view_at) {
@@ -107,7 +108,7 @@ std::string interleaved_target2(const std::string& name, const Scene& scene, con
         bench::VolPackFrame f;
         for (int k = 0; k < views; ++k) r.render(scene, view_at(k), s, &st);
         for (int k = 0; k < views; ++k) peer.render(view_at(k), 3, &f);
-        std::vector<double> sw, vp;
+        std::vector<double> sw, vp, ratio;
         for (int round = 0; round < 2 * runs; ++round) {
             double a = 0, b = 0;
             for (int k = 0; k < views; ++k) {
@@ -116,16 +117,15 @@ std::string interleaved_target2(const std::string& name, const Scene& scene, con
                 peer.render(view_at(k), 3, &f);
                 b += f.total_ms();
             }
-            sw.push_back(a / views), vp.push_back(b / views);
+            sw.push_back(a / views), vp.push_back(b / views), ratio.push_back(b / a);
         }
-        const double ms_sw = median(sw), ms_vp = median(vp);
+        const double ms_sw = median(sw), ms_vp = median(vp), x = median(ratio);
         char buf[512];
         std::snprintf(buf, sizeof buf,
                       "%s: target 2, interleaved frame by frame (%d rounds): %s %s/%s 2 threads "
-                      "%.2f ms, VolPack rgb %.2f ms: %.2fx -> %s",
+                      "%.2f ms, VolPack rgb %.2f ms (medians); median ratio per round %.2fx -> %s",
                       name.c_str(), 2 * runs, fast.renderer.c_str(), fast.interp.c_str(),
-                      fast.scale.c_str(), ms_sw, ms_vp, ms_vp / ms_sw,
-                      ms_vp >= 2 * ms_sw ? "holds" : "misses");
+                      fast.scale.c_str(), ms_sw, ms_vp, x, x >= 2 ? "holds" : "misses");
         return buf;
     } catch (const std::exception& e) {
         return name + ": target 2, interleaved: VolPack failed: " + e.what();
