@@ -566,5 +566,41 @@ TEST(ShearWarp, AnOffCentreObjectIsWarpedWhole) {
     }
 }
 
+// A ball cut by the face x = 0 of an anisotropic box: rays that meet the box for less than
+// a slab near that face, and the first and last slices, are where the slab bookkeeping
+// (slab_fraction, the midpoint rule along the ray) matters. Before it, linear lost a line
+// of pixels at az 35 (7 pixels with reference alpha up to 0.35).
+TEST(ShearWarp, AnObjectCutByAFaceKeepsItsSilhouette) {
+    Volume v({40, 32, 24}, VoxelType::UInt8, {1.0, 1.5, 2.0});
+    uint8_t* p = v.voxels<uint8_t>();
+    for (int64_t k = 0; k < 24; ++k)
+        for (int64_t j = 0; j < 32; ++j)
+            for (int64_t i = 0; i < 40; ++i) {
+                const double dx = i - 3.0, dy = 1.5 * j - 25.5, dz = 2.0 * k - 24.0;
+                const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+                p[v.index(i, j, k)] = uint8_t(std::lround(255 * smooth_ball(r, 6, 2)));
+            }
+    v.update_value_range();
+    const Scene scene = prepare_scene(v, ramp_tf(0.6));
+    ShearWarpRenderer r;
+    RenderSettings s;
+    for (double az : {35.0, 100.0, 160.0, 215.0, 300.0}) {
+        for (double el : {-40.0, 0.0, 25.0}) {
+            const View view = view_at(az, el, 80);
+            const Image ref = reference(scene, view);
+            for (Interpolation interp : {Interpolation::Linear, Interpolation::Nearest}) {
+                s.interpolation = interp;
+                const Image img = r.render(scene, view, s, nullptr);
+                int missing = 0;
+                for (size_t i = 3; i < img.rgba.size(); i += 4)
+                    missing += ref.rgba[i] > 0.05f && !(img.rgba[i] > 0.0f);
+                const bool linear = interp == Interpolation::Linear;
+                // nearest: up to 2 pixels where its half-voxel offset at a face loses them.
+                EXPECT_LE(missing, linear ? 0 : 2) << az << "/" << el << (linear ? " linear" : "");
+                EXPECT_GT(psnr(img, ref), linear ? 37 : 34) << az << "/" << el;
+            }
+        }
+    }
+}
 }  // namespace
 }  // namespace vvis

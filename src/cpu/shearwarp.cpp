@@ -72,6 +72,7 @@ Factor factor_view(const Camera& camera, const Volume& volume, int scale) {
 // linear between them: error < 1e-4 for exponents up to 100), so a sample costs no pow.
 struct ViewMaterial {
     float alpha = 0;
+    float ext = 0;  // tau delta: opacity of a fraction phi of the slab 1 - exp(-ext phi)
     float e[3] = {0, 0, 0}, d[3] = {0, 0, 0}, s[3] = {0, 0, 0};
     int spec = -1;  // specular table, -1: no specular term
     bool visible = false;
@@ -103,6 +104,7 @@ ViewTables view_tables(const MaterialTable& table, const SwRelevance& relevance,
                 out[k][0] = terms[k]->r * w, out[k][1] = terms[k]->g * w,
                 out[k][2] = terms[k]->b * w;
             vm.alpha = float(segment_alpha(m.tau, delta));
+            vm.ext = float(m.tau * delta);
             vm.visible = true;
             t.visible[size_t(g) * size_t(table.density_bins()) + size_t(d)] = 1;
             vm.lit = m.needs_lighting();
@@ -126,6 +128,7 @@ struct CompositeContext {
     const ShearWarpEncoding* encoding;
     const MaterialTable* table;
     const ViewMaterial* materials;
+    const ViewMaterial* half_materials;  // for half a sample distance (first and last slice)
     const uint8_t* visible;
     const float* specular;
     Factor factor;
@@ -234,10 +237,17 @@ inline v4f lanes(const SwSample& s) {
 // What of a slice does not depend on the scanline: its index w, the u offset cu of its
 // samples (u = x / scale + cu) and the pixels [x_lo, x_hi] whose samples lie inside
 // [0, nu - 1].
+// The slab from this slice to the next one in front-to-back order: u changes by du along
+// it, and the pixels [xf_lo, xf_hi] stay inside [0, nu - 1] all the way (the others' rays
+// enter or leave the box through a u face within the slab: partial slabs, see
+// slab_fraction).
 struct SliceSpan {
     int w = 0;
-    double cu = 0;
+    double cu = 0, du = 0;
+    double s_lo = -0.5, s_hi = 0.5;  // the sample's slab, in slabs from the slice along du
     int x_lo = 0, x_hi = -1;
+    int xf_lo = 0, xf_hi = -1;
+    int xe_lo = 0, xe_hi = -1;  // the pixels whose slab meets [0, nu - 1] at all
     int first = 0;  // a run [a, a + len) reaches pixels [scale a, scale (a + len)) + first
 };
 
@@ -252,7 +262,109 @@ SliceSpan slice_span(const CompositeContext& c, int step) {
     s.x_hi = std::min(f.width - 1, int(std::floor(f.scale * (e.nu - 1 - s.cu) + eps)));
     const double offset = e.linear ? 0.0 : 0.5;  // cells start at their voxel, voxels 1/2 before
     s.first = int(std::ceil(-f.scale * (offset + s.cu) - eps));
+    s.du = f.increasing ? f.su : -f.su;
+    // A slice's sample stands for the slab centred on it (the first and last slices': its
+    // half inside the box), the midpoint rule along the ray.
+    s.s_lo = step == 0 ? 0.0 : -0.5;
+    s.s_hi = step + 1 == e.nw ? 0.0 : 0.5;
+    const double U = e.nu - 1;
+    const double mn = std::min(s.s_lo * s.du, s.s_hi * s.du),
+                 mx = std::max(s.s_lo * s.du, s.s_hi * s.du);
+    s.xf_lo = std::max(s.x_lo, int(std::ceil(f.scale * (-mn - s.cu) - eps)));
+    s.xf_hi = std::min(s.x_hi, int(std::floor(f.scale * (U - mx - s.cu) + eps)));
+    s.xe_lo = std::max(0, int(std::ceil(f.scale * (-mx - s.cu) - eps)));
+    s.xe_hi = std::min(f.width - 1, int(std::floor(f.scale * (U - mn - s.cu) + eps)));
     return s;
+}
+
+// The fraction of the slab from a sample at (u, v) to the next slice ((u + du, v + dv))
+// that lies inside the box [0, U] x [0, V] (the slab's own box along the principal axis):
+// 1 inside, less where the ray enters or leaves the box through a side face within the
+// slab. The reference integrates from exactly where a ray enters the box; a sample that
+// stood for the whole slab there made the volume's side faces up to a slab thicker where
+// rays leave and lost up to a slab where they enter, so that a ray inside the box for less
+// than one slab got nothing (a missing line at the silhouette of an object cut by a face).
+inline double slab_fraction(const SliceSpan& span, double u, double U, double v, double dv,
+                            double V) {
+    const double eps = 1e-9;  // as the pixel ranges' tolerance
+    const double du = span.du;
+    double lo = span.s_lo, hi = span.s_hi;
+    const auto clip = [&](double q, double d, double Q) {
+        if (d == 0) {
+            if (q < -eps || q > Q + eps) hi = -1;
+            return;
+        }
+        double a = -q / d, b = (Q - q) / d;
+        if (a > b) std::swap(a, b);
+        lo = std::max(lo, a), hi = std::min(hi, b);
+    };
+    if (U >= 0) clip(u, du, U);
+    if (V >= 0) clip(v, dv, V);
+    return std::max(0.0, hi - lo);
+}
+
+// shade_composite for a sample that stands for the fraction phi of its slab: opacity
+// corrected to that length (classify/optics.h), colour scaled with it (for constant
+// extinction the colour of a segment is its opacity times a constant; phi where the
+// material does not absorb).
+inline bool shade_composite_part(const CompositeContext& c, const ViewMaterial& vm, double phi,
+                                 float gx, float gy, float gz, float* p) {
+    if (!(phi > 0)) return false;  // a ray that only touches the box
+    ViewMaterial m = vm;
+    // correct_opacity(alpha, 1, phi) from the tabulated extinction: one exponential.
+    const float a = vm.alpha >= 1 ? 1.0f : -std::expm1(-vm.ext * float(std::min(phi, 1.0)));
+    const float k = vm.alpha > 0 ? a / vm.alpha : float(phi);
+    for (int i = 0; i < 3; ++i) m.e[i] *= k, m.d[i] *= k, m.s[i] *= k;
+    m.alpha = a;
+    return shade_composite(c, m, gx, gy, gz, p);
+}
+
+// The sample at (u, v) in [0, nu - 1] x [0, nv - 1] of a slice, as composite_step takes it
+// (linear: the cell's bilinear interpolation; nearest: the nearest voxel), in *m; false
+// where no run holds it (transparent). For the few samples of partial slabs outside the
+// pixel ranges: it looks up the run.
+inline bool sample_at(const ShearWarpEncoding& e, const SwSlice& slice, double u, double v,
+                      v4f* m) {
+    const int r = std::min(e.linear ? int(v) : int(v + 0.5), e.nv - 1);
+    const int k = std::min(e.linear ? int(u) : int(u + 0.5), e.nu - 1);
+    for (int i = slice.row_begin[size_t(r)]; i < slice.row_begin[size_t(r) + 1]; ++i) {
+        const SwRun& run = slice.runs[size_t(i)];
+        if (k < run.start) return false;
+        if (k >= run.start + run.length) continue;
+        if (!e.linear) {
+            *m = lanes(e.samples[size_t(run.data + k - run.start)]);
+            return true;
+        }
+        const float fu = float(u - k), fv = r == e.nv - 1 ? 0.0f : float(v - r);
+        const SwSample* t = e.samples.data() + run.data + 2 * (k - run.start);
+        *m = lanes(t[0]) * ((1 - fu) * (1 - fv)) + lanes(t[2]) * (fu * (1 - fv)) +
+             lanes(t[1]) * ((1 - fu) * fv) + lanes(t[3]) * (fu * fv);
+        return true;
+    }
+    return false;
+}
+
+// Composites into open pixel x of a scanline the sample at (u, v) of a slice for the
+// fraction phi of its slab (partial slabs outside the pixel ranges).
+inline void composite_at(const CompositeContext& c, const SwSlice& slice, int x, double u, double v,
+                         double phi, float* row, int* next, int* cover, ScanlineCounts* counts) {
+    const ShearWarpEncoding& e = *c.encoding;
+    cover[0] = std::min(cover[0], x), cover[1] = std::max(cover[1], x);
+    v4f m;
+    if (next_open(next, x) != x || !sample_at(e, slice, std::clamp(u, 0.0, double(e.nu - 1)),
+                                              std::clamp(v, 0.0, double(e.nv - 1)), &m))
+        return;
+    ++counts->samples;
+    const v4f g = e.gradients ? m : v4f{0, 0, 0, 0};
+    const int mi =
+        material_index(c, m[0] * (1.0f / 65535.0f), g[1] * g[1] + g[2] * g[2] + g[3] * g[3]);
+    if (!c.visible[size_t(mi)]) return;
+    cover[2] = std::min(cover[2], x), cover[3] = std::max(cover[3], x);
+    if (shade_composite_part(c, c.materials[size_t(mi)], phi, g[1], g[2], g[3],
+                             row + 4 * size_t(x))) {
+        next[x] = x + 1;
+        ++counts->terminated;
+    }
 }
 
 // A visible sample of a linear row, between the two passes of composite_step.
@@ -261,28 +373,54 @@ struct Pending {
     int x, material;
 };
 
-void composite_step(const CompositeContext& c, int y, int step, const SliceSpan& span, float* row,
-                    int* next, int* cover, bool* opaque, Pending* pending, ScanlineCounts* counts) {
+void composite_step(const CompositeContext& c, int y, const SliceSpan& span, float* row, int* next,
+                    int* cover, bool* opaque, Pending* pending, ScanlineCounts* counts) {
     const ShearWarpEncoding& e = *c.encoding;
     const Factor& f = c.factor;
     const double inv_scale = 1.0 / f.scale;
     const double eps = 1e-9;
     const int w = span.w;
-    double v = y * inv_scale - f.tv + f.sv * w;
-    if (v < -eps || v > e.nv - 1 + eps) return;
-    v = std::clamp(v, 0.0, double(e.nv - 1));
+    const double U = e.nu - 1, V = e.nv - 1;
+    const double p = y * inv_scale - f.tv + f.sv * w;  // v of the scanline in this slice
+    const double dv = f.increasing ? f.sv : -f.sv;     // along the slab to the next slice
     const double cu = span.cu;
+    const SwSlice& slice = e.slices[size_t(w)];
+    // Outside the slice, the scanline's rays may still meet the box within the sample's
+    // slab: then the slab's part inside, from the nearest row (slab_fraction).
+    const double vmn = std::min(span.s_lo * dv, span.s_hi * dv),
+                 vmx = std::max(span.s_lo * dv, span.s_hi * dv);
+    if (p + vmx < -eps || p + vmn > V + eps) return;
+    const double v = std::clamp(p, 0.0, V);
     const int x_lo = span.x_lo, x_hi = span.x_hi;
     cover[0] = std::min(cover[0], x_lo), cover[1] = std::max(cover[1], x_hi);
-    // The last slice ends the rays; an opaque scanline needs only its coverage.
-    if (step + 1 == e.nw || *opaque) return;
+    // An opaque scanline needs only its coverage.
+    if (*opaque) return;
     // The row of the slice the scanline samples (linear: the cell row; nearest: the voxel
     // row), and its runs. A row without runs (most of them, for a compact object) costs no
     // walk of the pixel links.
-    const SwSlice& slice = e.slices[size_t(w)];
     const int r = std::min(e.linear ? int(v) : int(v + 0.5), e.nv - 1);  // v >= 0
     const int kb = slice.row_begin[size_t(r)], ke = slice.row_begin[size_t(r) + 1];
-    if (kb == ke || x_lo > x_hi || (*opaque = next_open(next, 0) >= f.width)) return;
+    if (kb == ke) return;
+    // The pixels left and right of the slice whose rays enter the box through a u face
+    // within the slab: the part inside, from the slice's first or last column.
+    for (int x = x_lo - 1; x >= span.xe_lo; --x) {
+        const double u = x * inv_scale + cu, phi = slab_fraction(span, u, U, p, dv, V);
+        if (!(phi > 0)) break;
+        composite_at(c, slice, x, u, v, phi, row, next, cover, counts);
+    }
+    for (int x = std::max(x_hi + 1, x_lo); x <= span.xe_hi; ++x) {
+        const double u = x * inv_scale + cu, phi = slab_fraction(span, u, U, p, dv, V);
+        if (!(phi > 0)) break;
+        composite_at(c, slice, x, u, v, phi, row, next, cover, counts);
+    }
+    // Whether every pixel's slab lies inside (else slab_fraction for those outside
+    // [xf_lo, xf_hi], and for all where the rays leave through a v face).
+    const bool row_full = p >= -vmn - eps && p <= V - vmx + eps;
+    const auto full = [&](int x) { return row_full && x >= span.xf_lo && x <= span.xf_hi; };
+    const auto part = [&](int x) { return slab_fraction(span, x * inv_scale + cu, U, p, dv, V); };
+    // The materials of a whole slab (the first and last slice: half of one).
+    const ViewMaterial* mats = span.s_hi - span.s_lo < 1 ? c.half_materials : c.materials;
+    if (x_lo > x_hi || (*opaque = next_open(next, 0) >= f.width)) return;
     // Every pixel the row's runs reach, [xa of the first, xb of the last], is opaque (as
     // behind the front of a compact object): the runs need not be walked.
     const SwRun &run0 = slice.runs[size_t(kb)], &run1 = slice.runs[size_t(ke) - 1];
@@ -364,8 +502,10 @@ void composite_step(const CompositeContext& c, int y, int step, const SliceSpan&
         }
         for (int i = 0; i < n; ++i) {
             const Pending& q = pending[i];
-            if (shade_composite(c, c.materials[size_t(q.material)], q.g[1], q.g[2], q.g[3],
-                                row + 4 * size_t(q.x))) {
+            float* px = row + 4 * size_t(q.x);
+            if (full(q.x) ? shade_composite(c, mats[size_t(q.material)], q.g[1], q.g[2], q.g[3], px)
+                          : shade_composite_part(c, c.materials[size_t(q.material)], part(q.x),
+                                                 q.g[1], q.g[2], q.g[3], px)) {
                 next[q.x] = q.x + 1;
                 ++counts->terminated;
             }
@@ -379,10 +519,13 @@ void composite_step(const CompositeContext& c, int y, int step, const SliceSpan&
             const SwSample& s = r0[un - a];
             ++counts->samples;
             const float gx = s.g[0], gy = s.g[1], gz = s.g[2];
-            const ViewMaterial& vm = c.materials[size_t(material_index(
-                c, float(s.density) * (1.0f / 65535.0f), gx * gx + gy * gy + gz * gz))];
+            const size_t mi = size_t(material_index(c, float(s.density) * (1.0f / 65535.0f),
+                                                    gx * gx + gy * gy + gz * gz));
             // A kept voxel's material is visible: a branch that does not mispredict.
-            if (vm.visible && shade_composite(c, vm, gx, gy, gz, row + 4 * size_t(x))) {
+            if (!c.materials[mi].visible) return;
+            float* px = row + 4 * size_t(x);
+            if (full(x) ? shade_composite(c, mats[mi], gx, gy, gz, px)
+                        : shade_composite_part(c, c.materials[mi], part(x), gx, gy, gz, px)) {
                 next[x] = x + 1;
                 ++counts->terminated;
             }
@@ -413,7 +556,7 @@ VVIS_CPU_CLONES __attribute__((flatten)) void composite_band(const CompositeCont
     for (int step = 0; step < c.encoding->nw; ++step) {
         const SliceSpan span = slice_span(c, step);
         for (int y = y0; y < y1; ++y)
-            composite_step(c, y, step, span, inter + 4 * size_t(y) * size_t(W),
+            composite_step(c, y, span, inter + 4 * size_t(y) * size_t(W),
                            next + size_t(y - y0) * size_t(W + 1), cover + 4 * size_t(y),
                            &opaque[y - y0], pending, counts);
     }
@@ -512,6 +655,7 @@ Image ShearWarpRenderer::render(const Scene& scene, const View& view,
     const MaterialTable& table = scene.classification->materials();
     const SwRelevance relevance(table, sp.x, options_.min_opacity);
     const ViewTables tables = view_tables(table, relevance, f.delta);
+    const ViewTables half_tables = view_tables(table, relevance, 0.5 * f.delta);
     st.setup_ms = ms_since(start);
 
     // sw_warp writes every pixel: no zero fill needed.
@@ -529,6 +673,7 @@ Image ShearWarpRenderer::render(const Scene& scene, const View& view,
     CompositeContext c{enc.get(),
                        &table,
                        tables.materials.data(),
+                       half_tables.materials.data(),
                        tables.visible.data(),
                        tables.specular.data(),
                        f,
