@@ -1,0 +1,186 @@
+// The shear-warp composite's per-view materials and per-sample shading (shearwarp.cpp's
+// [tables] and the kernels it inlines): internal to the shear-warp renderer, split out so
+// that shearwarp.cpp stays readable. Everything here is inline, in namespace
+// vvis::sw_composite.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <vector>
+
+#include "classify/material_table.h"
+#include "classify/optics.h"
+#include "cpu/shearwarp_rle.h"
+#include "cpu/shearwarp_warp.h"
+
+namespace vvis {
+namespace sw_composite {
+
+// ---- [tables] ----
+// Per material-table cell for this view's sample distance: opacity and the material's
+// source terms multiplied by the emission weight (1 - exp(-tau delta)) / tau, so that
+// e + d |n.l| + s P(|n.h|) (shade(), P = specular_power) is the premultiplied colour of the
+// segment (optics.h). P is tabulated per view for each glossiness in use (1024 intervals,
+// linear between them: error < 1e-4 for exponents up to 100), so a sample costs no pow.
+struct ViewMaterial {
+    float alpha = 0;
+    float ext = 0;  // tau delta: opacity of a fraction phi of the slab 1 - exp(-ext phi)
+    float e[3] = {0, 0, 0}, d[3] = {0, 0, 0}, s[3] = {0, 0, 0};
+    int spec = -1;  // specular table, -1: no specular term
+    bool visible = false;
+    bool lit = false;
+};
+
+constexpr int kSpecularIntervals = 1024;
+
+struct ViewTables {
+    std::vector<ViewMaterial> materials;
+    std::vector<uint8_t> visible;  // materials[i].visible, dense: the linear walk's test
+    std::vector<float> specular;   // (kSpecularIntervals + 1) per glossiness
+};
+
+inline ViewTables view_tables(const MaterialTable& table, const SwRelevance& relevance,
+                              double delta) {
+    ViewTables t;
+    t.materials.resize(size_t(table.density_bins()) * size_t(table.gradient_bins()));
+    t.visible.assign(t.materials.size(), 0);
+    std::vector<float> glossiness;
+    for (int g = 0; g < table.gradient_bins(); ++g) {
+        for (int d = 0; d < table.density_bins(); ++d) {
+            ViewMaterial& vm = t.materials[size_t(g) * size_t(table.density_bins()) + size_t(d)];
+            if (!relevance.relevant(d, g)) continue;  // transparent (or below min_opacity)
+            const Material& m = table.at_bins(d, g);
+            const float w = float(segment_emission_weight(m.tau, delta));
+            const Rgb* terms[3] = {&m.emission, &m.diffuse, &m.specular};
+            float* out[3] = {vm.e, vm.d, vm.s};
+            for (int k = 0; k < 3; ++k)
+                out[k][0] = terms[k]->r * w, out[k][1] = terms[k]->g * w,
+                out[k][2] = terms[k]->b * w;
+            vm.alpha = float(segment_alpha(m.tau, delta));
+            vm.ext = float(m.tau * delta);
+            vm.visible = true;
+            t.visible[size_t(g) * size_t(table.density_bins()) + size_t(d)] = 1;
+            vm.lit = m.needs_lighting();
+            if (!(m.specular == Rgb{})) {
+                const auto it = std::find(glossiness.begin(), glossiness.end(), m.glossiness);
+                vm.spec = int(it - glossiness.begin());
+                if (it == glossiness.end()) {
+                    glossiness.push_back(m.glossiness);
+                    for (int k = 0; k <= kSpecularIntervals; ++k)
+                        t.specular.push_back(
+                            specular_power(float(k) / kSpecularIntervals, m.glossiness));
+                }
+            }
+        }
+    }
+    return t;
+}
+
+// ---- [composite] ----
+struct CompositeContext {
+    const ShearWarpEncoding* encoding;
+    const MaterialTable* table;
+    const ViewMaterial* materials;
+    const ViewMaterial* half_materials;  // for half a sample distance (first and last slice)
+    const uint8_t* visible;
+    const float* specular;
+    SwFactor factor;
+    float light[3];
+    float threshold;
+    bool by_gradient;
+};
+
+struct ScanlineCounts {
+    int64_t samples = 0, terminated = 0;
+};
+
+// Links over the scanline: next[x] is x for an open pixel, else a pixel further right
+// that is nearer to the next open one (path compression, Lacroute & Levoy section 4.2).
+inline int next_open(int* next, int x) {
+    int root = x;
+    while (next[root] != root) root = next[root];
+    while (next[x] != root) {
+        const int n = next[x];
+        next[x] = root;
+        x = n;
+    }
+    return root;
+}
+
+// The per-view material of a sample: density in [0, 1], gg the squared quantised gradient
+// (g / max * 32767).
+inline int material_index(const CompositeContext& c, float density, float gg) {
+    const int db = c.table->density_bin(density);
+    const int gb = c.by_gradient ? c.table->gradient_bin(std::sqrt(gg) * (1.0f / 32767.0f)) : 0;
+    return gb * c.table->density_bins() + db;
+}
+
+// Shades a sample of a visible material vm and composites it behind what pixel p holds;
+// true once the pixel is opaque.
+inline bool shade_composite(const CompositeContext& c, const ViewMaterial& vm, float gx, float gy,
+                            float gz, float* p) {
+    const float gg = gx * gx + gy * gy + gz * gz;
+    float n_dot_l = 0, spec = 0;
+    if (vm.lit && gg > 0) {
+        n_dot_l = std::fabs(gx * c.light[0] + gy * c.light[1] + gz * c.light[2]) / std::sqrt(gg);
+        if (vm.spec >= 0) {  // headlight: h = l
+            const float x = std::min(n_dot_l, 1.0f) * kSpecularIntervals;
+            const int k = std::min(int(x), kSpecularIntervals - 1);
+            const float* P = c.specular + size_t(vm.spec) * (kSpecularIntervals + 1) + k;
+            spec = P[0] + (x - float(k)) * (P[1] - P[0]);
+        }
+    }
+    const float t = 1 - p[3];
+    p[0] += t * (vm.e[0] + vm.d[0] * n_dot_l + vm.s[0] * spec);
+    p[1] += t * (vm.e[1] + vm.d[1] * n_dot_l + vm.s[1] * spec);
+    p[2] += t * (vm.e[2] + vm.d[2] * n_dot_l + vm.s[2] * spec);
+    p[3] += t * vm.alpha;
+    return p[3] >= c.threshold;
+}
+
+// Calls sample(run, x) for every open pixel x in [x_first, x_hi] (x_first open) that a run of the
+// row [kb, ke) reaches: the pixels whose sample position u = x / scale + cu lies in the run's cells
+// [a - offset, a + len - offset) (offset 0 for cells, 1/2 for voxels), that is x in [scale a +
+// first, scale (a + len) + first) with first = ceil(-scale (offset + cu)) (the run's start and end
+// are integers, so one ceil per slice serves every run). The walk follows the open pixels
+// (next_open) and skips runs that end before the next open pixel with an integer test, so runs
+// hidden behind opaque pixels cost almost nothing (Lacroute & Levoy 1994, section 4.2: the image
+// and the volume are traversed together).
+template <class Sample>
+inline void walk_runs(const SwSlice& slice, int kb, int ke, int scale, int first, int x_first,
+                      int x_hi, int* next, Sample&& sample) {
+    int x = x_first;
+    for (int k = kb; k < ke && x <= x_hi;) {
+        const SwRun& run = slice.runs[size_t(k)];
+        const int a = run.start, len = run.length;
+        const int xb = std::min(x_hi, scale * (a + len) + first - 1);
+        if (xb < x) {
+            ++k;
+            continue;
+        }
+        const int xa = scale * a + first;
+        if (xa > x) {
+            x = next_open(next, xa);
+            continue;
+        }
+        for (; x <= xb; x = next_open(next, x + 1)) sample(run, x);
+        ++k;
+    }
+}
+
+// A sample's (density, g[0], g[1], g[2]) as floats (GCC/Clang vector extensions: SSE).
+typedef float v4f __attribute__((vector_size(16)));
+typedef int32_t v4i __attribute__((vector_size(16)));
+typedef int16_t v4s __attribute__((vector_size(8)));
+inline v4f lanes(const SwSample& s) {
+    v4s raw;
+    std::memcpy(&raw, &s, sizeof raw);
+    v4i wide = __builtin_convertvector(raw, v4i);
+    wide &= v4i{0xffff, -1, -1, -1};  // the density is unsigned
+    return __builtin_convertvector(wide, v4f);
+}
+
+}  // namespace sw_composite
+}  // namespace vvis
