@@ -71,25 +71,25 @@ using namespace sw_composite;
 
 constexpr int kBand = 16;  // intermediate scanlines composited together
 
-// One slice (step, in front-to-back order) of intermediate scanline y. cover[0..1]: the
-// pixels of the scanline whose rays meet the volume (an interval: the footprint of the
-// sheared box is convex), cover[2..3]: an interval holding every pixel a sample was
-// composited into (the rest stay exactly 0), both for the warp; *opaque once every pixel of
-// the scanline is.
+// composite_step: one slice (in front-to-back order) of intermediate scanline y.
+// cover[0..1]: the pixels of the scanline whose rays meet the volume (an interval: the
+// footprint of the sheared box is convex; pixels composited into count as well),
+// cover[2..3]: an interval holding every pixel a sample was composited into (the rest stay
+// exactly 0), both for the warp; *opaque once every pixel of the scanline is.
 // What of a slice does not depend on the scanline: its index w, the u offset cu of its
 // samples (u = x / scale + cu) and the pixels [x_lo, x_hi] whose samples lie inside
-// [0, nu - 1].
-// The slab from this slice to the next one in front-to-back order: u changes by du along
-// it, and the pixels [xf_lo, xf_hi] stay inside [0, nu - 1] all the way (the others' rays
-// enter or leave the box through a u face within the slab: partial slabs, see
-// slab_fraction).
+// [0, nu - 1]. The slab a sample stands for: positions u + t du, t in [s_lo, s_hi] slabs
+// from the slice (du: u's change from one slice to the next in front-to-back order); the
+// pixels [xf_lo, xf_hi] stay inside [0, nu - 1] all along it (the others' rays enter or
+// leave the box through a u face within the slab: partial slabs, see slab_fraction), and
+// [xe_lo, xe_hi] meet [0, nu - 1] somewhere along it.
 struct SliceSpan {
     int w = 0;
     double cu = 0, du = 0;
     double s_lo = -0.5, s_hi = 0.5;  // the sample's slab, in slabs from the slice along du
     int x_lo = 0, x_hi = -1;
     int xf_lo = 0, xf_hi = -1;
-    int xe_lo = 0, xe_hi = -1;  // the pixels whose slab meets [0, nu - 1] at all
+    int xe_lo = 0, xe_hi = -1;
     int first = 0;  // a run [a, a + len) reaches pixels [scale a, scale (a + len)) + first
 };
 
@@ -106,7 +106,7 @@ SliceSpan slice_span(const CompositeContext& c, int step) {
     s.first = int(std::ceil(-f.scale * (offset + s.cu) - eps));
     s.du = f.increasing ? f.su : -f.su;
     // A slice's sample stands for the slab centred on it (the first and last slices': its
-    // half inside the box), the midpoint rule along the ray.
+    // half inside the box): trapezoidal weights (1/2, 1, ..., 1, 1/2) along the ray.
     s.s_lo = step == 0 ? 0.0 : -0.5;
     s.s_hi = step + 1 == e.nw ? 0.0 : 0.5;
     const double U = e.nu - 1;
@@ -119,10 +119,10 @@ SliceSpan slice_span(const CompositeContext& c, int step) {
     return s;
 }
 
-// The fraction of the slab from a sample at (u, v) to the next slice ((u + du, v + dv))
-// that lies inside the box [0, U] x [0, V] (the slab's own box along the principal axis):
-// 1 inside, less where the ray enters or leaves the box through a side face within the
-// slab. The reference integrates from exactly where a ray enters the box; a sample that
+// The length, in slabs, of the part of a sample's slab (positions (u + t du, v + t dv), t in
+// [s_lo, s_hi]) inside the box [0, U] x [0, V] (U < 0 or V < 0: that axis unclipped):
+// s_hi - s_lo inside, less where the ray enters or leaves the box through a side face
+// within the slab. The reference integrates from exactly where a ray enters the box; a sample that
 // stood for the whole slab there made the volume's side faces up to a slab thicker where
 // rays leave and lost up to a slab where they enter, so that a ray inside the box for less
 // than one slab got nothing (a missing line at the silhouette of an object cut by a face).
@@ -154,7 +154,8 @@ inline bool shade_composite_part(const CompositeContext& c, const ViewMaterial& 
     if (!(phi > 0)) return false;  // a ray that only touches the box
     ViewMaterial m = vm;
     // correct_opacity(alpha, 1, phi) from the tabulated extinction: one exponential.
-    const float a = vm.alpha >= 1 ? 1.0f : -std::expm1(-vm.ext * float(std::min(phi, 1.0)));
+    // (ext may be infinite: then 1 for every phi > 0.)
+    const float a = -std::expm1(-vm.ext * float(std::min(phi, 1.0)));
     const float k = vm.alpha > 0 ? a / vm.alpha : float(phi);
     for (int i = 0; i < 3; ++i) m.e[i] *= k, m.d[i] *= k, m.s[i] *= k;
     m.alpha = a;
@@ -234,7 +235,25 @@ void composite_step(const CompositeContext& c, int y, const SliceSpan& span, flo
     if (p + vmx < -eps || p + vmn > V + eps) return;
     const double v = std::clamp(p, 0.0, V);
     const int x_lo = span.x_lo, x_hi = span.x_hi;
-    cover[0] = std::min(cover[0], x_lo), cover[1] = std::max(cover[1], x_hi);
+    if (p >= -eps && p <= V + eps) {
+        cover[0] = std::min(cover[0], x_lo), cover[1] = std::max(cover[1], x_hi);
+    } else {
+        // Outside the slice: only the pixels whose slab meets the box for some length (at
+        // a corner of the footprint a ray can leave through a u face before it enters
+        // through the v face).
+        double a = span.s_lo, b = span.s_hi;
+        if (dv != 0) {
+            const double t0 = -p / dv, t1 = (V - p) / dv;
+            a = std::max(a, std::min(t0, t1)), b = std::min(b, std::max(t0, t1));
+        }
+        if (a < b) {
+            const double mn = std::min(a * span.du, b * span.du),
+                         mx = std::max(a * span.du, b * span.du);
+            const int lo = std::max(span.xe_lo, int(std::floor(f.scale * (-mx - cu))) + 1);
+            const int hi = std::min(span.xe_hi, int(std::ceil(f.scale * (U - mn - cu))) - 1);
+            if (lo <= hi) cover[0] = std::min(cover[0], lo), cover[1] = std::max(cover[1], hi);
+        }
+    }
     // An opaque scanline needs only its coverage.
     if (*opaque) return;
     // The row of the slice the scanline samples (linear: the cell row; nearest: the voxel
@@ -243,8 +262,9 @@ void composite_step(const CompositeContext& c, int y, const SliceSpan& span, flo
     const int r = std::min(e.linear ? int(v) : int(v + 0.5), e.nv - 1);  // v >= 0
     const int kb = slice.row_begin[size_t(r)], ke = slice.row_begin[size_t(r) + 1];
     if (kb == ke) return;
-    // The pixels left and right of the slice whose rays enter the box through a u face
-    // within the slab: the part inside, from the slice's first or last column.
+    // The pixels left and right of the slice whose rays meet the box within their slab
+    // (entering or leaving through a u face): the part inside, from the slice's first or
+    // last column.
     for (int x = x_lo - 1; x >= span.xe_lo; --x) {
         const double u = x * inv_scale + cu, phi = slab_fraction(span, u, U, p, dv, V);
         if (!(phi > 0)) break;
@@ -256,7 +276,7 @@ void composite_step(const CompositeContext& c, int y, const SliceSpan& span, flo
         composite_at(c, slice, x, u, v, phi, row, next, cover, counts);
     }
     // Whether every pixel's slab lies inside (else slab_fraction for those outside
-    // [xf_lo, xf_hi], and for all where the rays leave through a v face).
+    // [xf_lo, xf_hi], and for all where the rays enter or leave through a v face).
     const bool row_full = p >= -vmn - eps && p <= V - vmx + eps;
     const auto full = [&](int x) { return row_full && x >= span.xf_lo && x <= span.xf_hi; };
     const auto part = [&](int x) { return slab_fraction(span, x * inv_scale + cu, U, p, dv, V); };

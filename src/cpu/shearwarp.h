@@ -16,16 +16,25 @@
 //     density and gradient are interpolated bilinearly inside the slice (= trilinear at
 //     the slice plane), classified through the MaterialTable and shaded, so every sample
 //     is a raycast-1 sample at sample distance delta = s_c / |d_c| (alpha = 1 -
-//     exp(-tau delta), optics.h). Per view, each material-table cell is turned into its
-//     opacity at delta and its source terms weighted by (1 - exp(-tau delta)) / tau, and
-//     classify's specular_power is tabulated per glossiness (shearwarp.cpp [tables]), so a
-//     sample costs lookups, one square root and one division. Opaque intermediate pixels
-//     are skipped by path-compressed links per scanline (early termination); the walk over
-//     a row's runs follows those links, so runs behind opaque pixels cost an integer test,
-//     and a slice whose pixels are all opaque is not walked at all. Linear rows take two
+//     exp(-tau delta), optics.h; at the ends of a ray a fraction of it, see below). Per view, each
+//     material-table cell is turned into its opacity at delta and its source terms weighted by (1 -
+//     exp(-tau delta)) / tau, and classify's specular_power is tabulated per glossiness
+//     (shearwarp.cpp [tables]), so a sample costs lookups, one square root and one division. Opaque
+//     intermediate pixels are skipped by path-compressed links per scanline (early termination);
+//     the walk over a row's runs follows those links, so runs behind opaque pixels cost an integer
+//     test, and a slice whose pixels are all opaque is not walked at all. Linear rows take two
 //     passes: the walk classifies and keeps the visible samples without a branch, then
 //     those are shaded and composited (most samples of a narrow TF band are transparent). Scanlines
 //     are composited in bands of 16, slice by slice, so the runs a band needs are contiguous.
+//     Along a ray, each slice's sample stands for the slab centred on it (trapezoidal
+//     weights: the first and last slices' for the half slab inside the box, from a second
+//     per-view table at delta / 2), and where a ray enters or leaves the box through a side
+//     face within a slab, for the part of the slab inside (opacity corrected to that
+//     length; pixels and scanlines just outside a slice take its nearest column or row).
+//     So a ray's samples add up to its path through the box as the reference integrates
+//     it: a sample standing for the slab behind it (as before) lost up to a slab where
+//     rays enter through a side face, and every ray that met the box for less than one
+//     slab (a missing line at the silhouette of an object cut by a face).
 //  4. Warp the intermediate image to the final image (make_camera: pixel for pixel the
 //     ray casters' view) with bilinear filtering (shearwarp_warp.h): the affine map is
 //     evaluated per pixel from the row's start and each row is clipped analytically to the

@@ -37,7 +37,7 @@ constexpr int kSpecularIntervals = 1024;
 
 struct ViewTables {
     std::vector<ViewMaterial> materials;
-    std::vector<uint8_t> visible;  // materials[i].visible, dense: the linear walk's test
+    std::vector<uint8_t> visible;  // materials[i].visible, dense (the composite's test)
     std::vector<float> specular;   // (kSpecularIntervals + 1) per glossiness
 };
 

@@ -45,8 +45,8 @@ class SwFootprint {
 // rays meet the volume; taps outside are left out and the weights renormalised, so the
 // silhouette stays sharp. cover[4y+2], cover[4y+3]: an interval of row y outside which every
 // pixel is exactly 0 (the warp writes 0 where all four taps lie outside the box of these
-// intervals, without reading them). A pixel whose ray misses the box of voxel centres is written empty
-// (as in the ray casters). Every pixel of image is written, so it may come uninitialised.
+// intervals, without reading them). A pixel whose ray misses the box of voxel centres is written
+// empty (as in the ray casters). Every pixel of image is written, so it may come uninitialised.
 // Parallel over output rows; the result does not depend on the thread count.
 void sw_warp(const SwFactor& f, const Camera& camera, const double box_max[3],
              const double spacing[3], const float* inter, const std::vector<int>& cover,
