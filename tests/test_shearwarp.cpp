@@ -595,7 +595,9 @@ TEST(ShearWarp, AnObjectCutByAFaceKeepsItsSilhouette) {
                 for (size_t i = 3; i < img.rgba.size(); i += 4)
                     missing += ref.rgba[i] > 0.05f && !(img.rgba[i] > 0.0f);
                 const bool linear = interp == Interpolation::Linear;
-                // nearest: up to 2 pixels where its half-voxel offset at a face loses them.
+                // nearest: up to 2 pixels where its half-voxel rounding moves the thin rim of
+                // the ball below the TF's threshold (az 80: the nearest voxels of a ray at
+                // r = 5.7-6.2 lie at r >= 6.2).
                 EXPECT_LE(missing, linear ? 0 : 2) << az << "/" << el << (linear ? " linear" : "");
                 EXPECT_GT(psnr(img, ref), linear ? 37 : 34) << az << "/" << el;
             }

@@ -265,12 +265,15 @@ void composite_step(const CompositeContext& c, int y, const SliceSpan& span, flo
     // The pixels left and right of the slice whose rays meet the box within their slab
     // (entering or leaving through a u face): the part inside, from the slice's first or
     // last column.
+    // (An opaque pixel was covered when it got its samples: skipped before any arithmetic.)
     for (int x = x_lo - 1; x >= span.xe_lo; --x) {
+        if (next_open(next, x) != x) continue;
         const double u = x * inv_scale + cu, phi = slab_fraction(span, u, U, p, dv, V);
         if (!(phi > 0)) break;
         composite_at(c, slice, x, u, v, phi, row, next, cover, counts);
     }
     for (int x = std::max(x_hi + 1, x_lo); x <= span.xe_hi; ++x) {
+        if (next_open(next, x) != x) continue;
         const double u = x * inv_scale + cu, phi = slab_fraction(span, u, U, p, dv, V);
         if (!(phi > 0)) break;
         composite_at(c, slice, x, u, v, phi, row, next, cover, counts);
