@@ -527,21 +527,28 @@ TEST(ShearWarp, AxisAlignedWarpNeverGoesNegative) {
     EXPECT_GT(pixels, 0);
 }
 
-// A small ball near a corner of an anisotropic volume: the warp leaves out the pixels whose
-// taps all lie outside the composited part of the intermediate image, so nothing the
-// reference shows may be missing, at views with shears of either sign on every axis.
-TEST(ShearWarp, AnOffCentreObjectIsWarpedWhole) {
+// A 40 x 32 x 24 uint8 volume with spacing (1, 1.5, 2) holding a ball of radius 6 (world
+// units, surface smoothed over 2) around the world point centre.
+Volume anisotropic_ball(const double centre[3]) {
     Volume v({40, 32, 24}, VoxelType::UInt8, {1.0, 1.5, 2.0});
     uint8_t* p = v.voxels<uint8_t>();
     for (int64_t k = 0; k < 24; ++k)
         for (int64_t j = 0; j < 32; ++j)
             for (int64_t i = 0; i < 40; ++i) {
-                // Radius 6 around (9, 37.5, 34), world units: clear of the box's faces.
-                const double dx = i - 9.0, dy = 1.5 * j - 37.5, dz = 2.0 * k - 34.0;
+                const double dx = i - centre[0], dy = 1.5 * j - centre[1], dz = 2.0 * k - centre[2];
                 const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
                 p[v.index(i, j, k)] = uint8_t(std::lround(255 * smooth_ball(r, 6, 2)));
             }
     v.update_value_range();
+    return v;
+}
+
+// A small ball near a corner of an anisotropic volume: the warp leaves out the pixels whose
+// taps all lie outside the composited part of the intermediate image, so nothing the
+// reference shows may be missing, at views with shears of either sign on every axis.
+TEST(ShearWarp, AnOffCentreObjectIsWarpedWhole) {
+    const double centre[3] = {9, 37.5, 34};  // clear of the box's faces
+    const Volume v = anisotropic_ball(centre);
     const Scene scene = prepare_scene(v, ramp_tf(0.6));
     ShearWarpRenderer r;
     RenderSettings s;
@@ -568,19 +575,11 @@ TEST(ShearWarp, AnOffCentreObjectIsWarpedWhole) {
 
 // A ball cut by the face x = 0 of an anisotropic box: rays that meet the box for less than
 // a slab near that face, and the first and last slices, are where the slab bookkeeping
-// (slab_fraction, the midpoint rule along the ray) matters. Before it, linear lost a line
+// (slab_fraction, the trapezoidal weights along the ray) matters. Before it, linear lost a line
 // of pixels at az 35 (7 pixels with reference alpha up to 0.35).
 TEST(ShearWarp, AnObjectCutByAFaceKeepsItsSilhouette) {
-    Volume v({40, 32, 24}, VoxelType::UInt8, {1.0, 1.5, 2.0});
-    uint8_t* p = v.voxels<uint8_t>();
-    for (int64_t k = 0; k < 24; ++k)
-        for (int64_t j = 0; j < 32; ++j)
-            for (int64_t i = 0; i < 40; ++i) {
-                const double dx = i - 3.0, dy = 1.5 * j - 25.5, dz = 2.0 * k - 24.0;
-                const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
-                p[v.index(i, j, k)] = uint8_t(std::lround(255 * smooth_ball(r, 6, 2)));
-            }
-    v.update_value_range();
+    const double centre[3] = {3, 25.5, 24};  // 3 inside the face x = 0: cut by it
+    const Volume v = anisotropic_ball(centre);
     const Scene scene = prepare_scene(v, ramp_tf(0.6));
     ShearWarpRenderer r;
     RenderSettings s;
