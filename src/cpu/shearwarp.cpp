@@ -389,7 +389,6 @@ Image ShearWarpRenderer::render(const Scene& scene, const View& view,
     const MaterialTable& table = scene.classification->materials();
     const SwRelevance relevance(table, sp.x, options_.min_opacity);
     const ViewTables tables = view_tables(table, relevance, f.delta);
-    const ViewTables half_tables = view_tables(table, relevance, 0.5 * f.delta);
     st.setup_ms = ms_since(start);
 
     // sw_warp writes every pixel: no zero fill needed.
@@ -407,7 +406,7 @@ Image ShearWarpRenderer::render(const Scene& scene, const View& view,
     CompositeContext c{enc.get(),
                        &table,
                        tables.materials.data(),
-                       half_tables.materials.data(),
+                       tables.half.data(),
                        tables.visible.data(),
                        tables.specular.data(),
                        f,

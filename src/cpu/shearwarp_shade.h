@@ -37,14 +37,16 @@ constexpr int kSpecularIntervals = 1024;
 
 struct ViewTables {
     std::vector<ViewMaterial> materials;
-    std::vector<uint8_t> visible;  // materials[i].visible, dense (the composite's test)
-    std::vector<float> specular;   // (kSpecularIntervals + 1) per glossiness
+    std::vector<ViewMaterial> half;  // the same for delta / 2 (the first and last slice)
+    std::vector<uint8_t> visible;    // materials[i].visible, dense (the composite's test)
+    std::vector<float> specular;     // (kSpecularIntervals + 1) per glossiness
 };
 
 inline ViewTables view_tables(const MaterialTable& table, const SwRelevance& relevance,
                               double delta) {
     ViewTables t;
     t.materials.resize(size_t(table.density_bins()) * size_t(table.gradient_bins()));
+    t.half.resize(t.materials.size());
     t.visible.assign(t.materials.size(), 0);
     std::vector<float> glossiness;
     for (int g = 0; g < table.gradient_bins(); ++g) {
@@ -73,6 +75,17 @@ inline ViewTables view_tables(const MaterialTable& table, const SwRelevance& rel
                             specular_power(float(k) / kSpecularIntervals, m.glossiness));
                 }
             }
+            // Half the sample distance: the same material with its opacity and source
+            // terms for delta / 2.
+            ViewMaterial& hm = t.half[size_t(g) * size_t(table.density_bins()) + size_t(d)];
+            hm = vm;
+            const float hw = float(segment_emission_weight(m.tau, 0.5 * delta));
+            float* half_out[3] = {hm.e, hm.d, hm.s};
+            for (int k = 0; k < 3; ++k)
+                half_out[k][0] = terms[k]->r * hw, half_out[k][1] = terms[k]->g * hw,
+                half_out[k][2] = terms[k]->b * hw;
+            hm.alpha = float(segment_alpha(m.tau, 0.5 * delta));
+            hm.ext = float(m.tau * 0.5 * delta);
         }
     }
     return t;
