@@ -216,21 +216,19 @@ void composite_step(const CompositeContext& c, int y, const SliceSpan& span, flo
         // gets at most one sample of the row and the walk only moves right, so setting the
         // links of the pixels made opaque afterwards changes nothing.
         if (f.scale == 1) {
-            const int64_t before = counts->samples;
             int64_t walked = 0;
+            const auto walk = [&](auto by_gradient) {
+                walk_runs(slice, kb, ke, 1, span.first, x_first, x_hi, next,
+                          [&](const SwRun& run, int x) {
+                              ++walked;
+                              sample1(run, x, by_gradient);
+                          });
+            };
             if (c.by_gradient)
-                walk_runs(slice, kb, ke, 1, span.first, x_first, x_hi, next,
-                          [&](const SwRun& run, int x) {
-                              ++walked;
-                              sample1(run, x, std::true_type{});
-                          });
+                walk(std::true_type{});
             else
-                walk_runs(slice, kb, ke, 1, span.first, x_first, x_hi, next,
-                          [&](const SwRun& run, int x) {
-                              ++walked;
-                              sample1(run, x, std::false_type{});
-                          });
-            counts->samples = before + walked;
+                walk(std::false_type{});
+            counts->samples += walked;
         } else {
             walk_runs(slice, kb, ke, f.scale, span.first, x_first, x_hi, next, sample);
         }
