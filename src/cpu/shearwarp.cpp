@@ -285,9 +285,22 @@ VVIS_CPU_CLONES __attribute__((flatten)) void composite_band(const CompositeCont
         cv[0] = cv[2] = W, cv[1] = cv[3] = -1;
         opaque[y - y0] = false;
     }
+    const Factor& f = c.factor;
+    const double dv = f.increasing ? f.sv : -f.sv, V = c.encoding->nv - 1;
     for (int step = 0; step < c.encoding->nw; ++step) {
         const SliceSpan span = slice_span(c, step);
-        for (int y = y0; y < y1; ++y)
+        // The band's scanlines whose slab meets the slice's rows (composite_step's first
+        // test, which stays: these bounds are widened by a row each way): the others, the
+        // band's rows above or below the slice, cost no call. The slab reaches v from
+        // p + vmn to p + vmx, p = y / scale - tv + sv w.
+        const double vmn = std::min(span.s_lo * dv, span.s_hi * dv),
+                     vmx = std::max(span.s_lo * dv, span.s_hi * dv);
+        const double base = f.tv - f.sv * span.w;
+        const double ya = std::floor(f.scale * (base - vmx - 1e-9)) - 1,
+                     yb = std::ceil(f.scale * (base + V - vmn + 1e-9)) + 1;
+        const int y_begin = ya > y0 ? (ya < y1 ? int(ya) : y1) : y0;
+        const int y_end = yb < y1 - 1 ? (yb >= y0 ? int(yb) + 1 : y0) : y1;
+        for (int y = y_begin; y < y_end; ++y)
             composite_step(c, y, span, inter + 4 * size_t(y) * size_t(W),
                            next + size_t(y - y0) * size_t(W + 1), cover + 4 * size_t(y),
                            &opaque[y - y0], pending, counts);

@@ -145,6 +145,9 @@ class SwTouched {
 struct WarpRows {
     const float* in;
     const int *cov, *lo, *hi;
+    // fast[y0 W + x0], x0 in [-1, W - 1], y0 in [-1, H - 1]: 1 where the four taps of cell
+    // (x0, y0) are all covered (y0 + 1 < H, lo[y0] <= x0 <= hi[y0]), else 0.
+    const uint8_t* fast;
     int W, H, width;
     double x00, y00, dxx, dyx, dxy, dyy;
     // The box of intermediate positions whose taps can meet a touched pixel (open bounds).
@@ -172,6 +175,7 @@ VVIS_CPU_CLONES __attribute__((flatten)) void warp_rows(const WarpRows& a, int r
                                                         int row_end) {
     const float* in = a.in;
     const int *cov = a.cov, *lo = a.lo, *hi = a.hi;
+    const uint8_t* fast = a.fast;
     const int W = a.W, H = a.H, width = a.width;
     const double x00 = a.x00, y00 = a.y00, dxx = a.dxx, dyx = a.dyx, dxy = a.dxy, dyy = a.dyy;
     const SwFootprint& footprint = *a.footprint;
@@ -256,11 +260,9 @@ VVIS_CPU_CLONES __attribute__((flatten)) void warp_rows(const WarpRows& a, int r
             }
             const v4i x0 = __builtin_convertvector(x + 1.0, v4i) - 1;
             const v4i y0 = __builtin_convertvector(y + 1.0, v4i) - 1;
-            bool fast = true;
-            for (int k = 0; k < 4; ++k)
-                fast =
-                    fast && y0[k] >= 0 && y0[k] + 1 < H && x0[k] >= lo[y0[k]] && x0[k] <= hi[y0[k]];
-            if (!fast) {
+            // Inside, x0 in [-1, W - 1] and y0 in [-1, H - 1]: fast[] is defined there.
+            const v4i idx = y0 * W + x0;
+            if (!(fast[idx[0]] & fast[idx[1]] & fast[idx[2]] & fast[idx[3]])) {
                 for (int k = 0; k < 4; ++k) one(px + k);
                 continue;
             }
@@ -272,7 +274,7 @@ VVIS_CPU_CLONES __attribute__((flatten)) void warp_rows(const WarpRows& a, int r
             const v4f w00 = (1 - fx) * (1 - fy), w10 = fx * (1 - fy), w01 = (1 - fx) * fy,
                       w11 = fx * fy;
             for (int k = 0; k < 4; ++k) {
-                const float* p0 = in + 4 * (size_t(y0[k]) * size_t(W) + size_t(x0[k]));
+                const float* p0 = in + 4 * ptrdiff_t(idx[k]);
                 const float* p1 = p0 + 4 * size_t(W);
                 const v4f r = load(p0) * w00[k] + load(p0 + 4) * w10[k] + load(p1) * w01[k] +
                               load(p1 + 4) * w11[k];
@@ -328,10 +330,18 @@ void sw_warp(const SwFactor& f, const Camera& camera, const double box_max[3],
     const int* cov = cover.data();
     const int* lo = both_lo.data();
     const int* hi = both_hi.data();
+    // The cells' fast flags, with a guard row before (y0 = -1, and x0 = -1 of row 0). The
+    // last column is never fast (both_hi <= W - 2), so x0 = -1 of row y0 reads a zero.
+    std::vector<uint8_t> fast_cells(size_t(W) * size_t(H + 1) + 1, 0);
+    uint8_t* fast = fast_cells.data() + W + 1;
+    for (int y = 0; y + 1 < H; ++y)
+        for (int x = std::max(lo[y], 0); x <= std::min(hi[y], W - 1); ++x)
+            fast[size_t(y) * size_t(W) + size_t(x)] = 1;
     const WarpRows rows{in,
                         cov,
                         lo,
                         hi,
+                        fast,
                         W,
                         H,
                         image->width,
