@@ -79,14 +79,9 @@ constexpr int kBand = 16;  // intermediate scanlines composited together
 // exactly 0), both for the warp; *opaque once every pixel of the scanline is.
 // (SliceSpan, slab_fraction and the partial-slab samples: shearwarp_slab.h.)
 
-// A visible sample of a linear row, between the two passes of composite_step.
-struct Pending {
-    v4f g;  // lanes 1..3: the interpolated quantised gradient
-    int x, material;
-};
-
 void composite_step(const CompositeContext& c, int y, const SliceSpan& span, float* row, int* next,
-                    int* cover, bool* opaque, Pending* pending, ScanlineCounts* counts) {
+                    int* cover, bool* opaque, Pending* pending, float* ndl,
+                    ScanlineCounts* counts) {
     const ShearWarpEncoding& e = *c.encoding;
     const Factor& f = c.factor;
     const double inv_scale = 1.0 / f.scale;
@@ -162,10 +157,10 @@ void composite_step(const CompositeContext& c, int y, const SliceSpan& span, flo
     const int x_first = next_open(next, std::max(x_lo, f.scale * run0.start + span.first));
     if (x_first > xb1) return;
     cover[2] = std::min(cover[2], x_first), cover[3] = std::max(cover[3], xb1);
+    int n = 0;  // visible samples in pending
     if (e.linear) {
         const int v0 = r;
         const float fv = v0 == e.nv - 1 ? 0.0f : float(v - v0);
-        int n = 0;  // visible samples in pending
         const auto sample = [&](const SwRun& run, int x) {
             const int a = run.start, len = run.length;
             const double u = x * inv_scale + cu;
@@ -232,16 +227,6 @@ void composite_step(const CompositeContext& c, int y, const SliceSpan& span, flo
         } else {
             walk_runs(slice, kb, ke, f.scale, span.first, x_first, x_hi, next, sample);
         }
-        for (int i = 0; i < n; ++i) {
-            const Pending& q = pending[i];
-            float* px = row + 4 * size_t(q.x);
-            if (full(q.x) ? shade_composite(c, mats[size_t(q.material)], q.g[1], q.g[2], q.g[3], px)
-                          : shade_composite_part(c, c.materials[size_t(q.material)], part(q.x),
-                                                 q.g[1], q.g[2], q.g[3], px)) {
-                next[q.x] = q.x + 1;
-                ++counts->terminated;
-            }
-        }
     } else {
         const auto sample = [&](const SwRun& run, int x) {
             const int a = run.start, len = run.length;
@@ -250,19 +235,29 @@ void composite_step(const CompositeContext& c, int y, const SliceSpan& span, flo
             const int un = std::clamp(int(x * inv_scale + cu + 1.5) - 1, a, a + len - 1);
             const SwSample& s = r0[un - a];
             ++counts->samples;
-            const float gx = s.g[0], gy = s.g[1], gz = s.g[2];
-            const size_t mi = size_t(material_index(c, float(s.density) * (1.0f / 65535.0f),
-                                                    gx * gx + gy * gy + gz * gz));
-            // A kept voxel's material is visible: a branch that does not mispredict.
-            if (!c.materials[mi].visible) return;
-            float* px = row + 4 * size_t(x);
-            if (full(x) ? shade_composite(c, mats[mi], gx, gy, gz, px)
-                        : shade_composite_part(c, c.materials[mi], part(x), gx, gy, gz, px)) {
-                next[x] = x + 1;
-                ++counts->terminated;
-            }
+            const v4f m = lanes(s);
+            const int mi = material_index(c, m[0] * (1.0f / 65535.0f),
+                                          m[1] * m[1] + m[2] * m[2] + m[3] * m[3]);
+            // (A kept voxel's material is visible: the count is for safety and costs no branch.)
+            pending[n] = Pending{m, x, mi};
+            n += c.visible[size_t(mi)];
         };
         walk_runs(slice, kb, ke, f.scale, span.first, x_first, x_hi, next, sample);
+    }
+    // Second pass, both modes: the visible samples lit (the gradients normalised four at a
+    // time, n_dot_l_rows) and composited. Nearest took its samples in one pass before; the
+    // scalar square root and division per sample were then its longest chain (ML 128^3,
+    // one thread: composite 2.53 -> 2.34 ms; linear 2.82 -> 2.69).
+    n_dot_l_rows(c, pending, n, ndl);
+    for (int i = 0; i < n; ++i) {
+        const Pending& q = pending[i];
+        float* px = row + 4 * size_t(q.x);
+        if (full(q.x)
+                ? composite_lit(c, mats[size_t(q.material)], ndl[i], px)
+                : composite_part_lit(c, c.materials[size_t(q.material)], part(q.x), ndl[i], px)) {
+            next[q.x] = q.x + 1;
+            ++counts->terminated;
+        }
     }
 }
 
@@ -275,7 +270,7 @@ void composite_step(const CompositeContext& c, int y, const SliceSpan& span, flo
 VVIS_CPU_CLONES __attribute__((flatten)) void composite_band(const CompositeContext& c, int y0,
                                                              int y1, float* inter, int* next,
                                                              int* cover, Pending* pending,
-                                                             ScanlineCounts* counts) {
+                                                             float* ndl, ScanlineCounts* counts) {
     const int W = c.factor.width;
     bool opaque[kBand];
     for (int y = y0; y < y1; ++y) {
@@ -303,7 +298,7 @@ VVIS_CPU_CLONES __attribute__((flatten)) void composite_band(const CompositeCont
         for (int y = y_begin; y < y_end; ++y)
             composite_step(c, y, span, inter + 4 * size_t(y) * size_t(W),
                            next + size_t(y - y0) * size_t(W + 1), cover + 4 * size_t(y),
-                           &opaque[y - y0], pending, counts);
+                           &opaque[y - y0], pending, ndl, counts);
     }
 }
 
@@ -433,18 +428,19 @@ Image ShearWarpRenderer::render(const Scene& scene, const View& view,
     for (int y = 0; y < f.height; ++y)
         cover[4 * size_t(y)] = cover[4 * size_t(y) + 2] = 1;  // empty until composited
     if (dims.count() > 0 && enc->nw > 1) {
-        const size_t pending_size = enc->linear ? size_t(f.width) : 0;  // a row's visible samples
+        const size_t pending_size = size_t(f.width);  // a row's visible samples
         tbb::parallel_for(tbb::blocked_range<int>(0, f.height, kBand),
                           [&](const tbb::blocked_range<int>& r) {
                               std::vector<int> next(size_t(kBand) * (size_t(f.width) + 1));
                               std::vector<Pending> pending(pending_size);
+                              std::vector<float> ndl(pending_size);
                               ScanlineCounts counts;
                               int y = r.begin();
                               for (; y < r.end() && !settings.cancelled(); y += kBand) {
                                   const int y1 = std::min(y + kBand, r.end());
                                   zero_rows(y, y1);
                                   composite_band(c, y, y1, inter.data(), next.data(), cover.data(),
-                                                 pending.data(), &counts);
+                                                 pending.data(), ndl.data(), &counts);
                               }
                               if (y < r.end())
                                   zero_rows(y, r.end());  // cancelled: the rest stays empty

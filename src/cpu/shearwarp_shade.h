@@ -130,14 +130,20 @@ inline int material_index(const CompositeContext& c, float density, float gg) {
     return gb * c.table->density_bins() + db;
 }
 
-// Shades a sample of a visible material vm and composites it behind what pixel p holds;
-// true once the pixel is opaque.
-inline bool shade_composite(const CompositeContext& c, const ViewMaterial& vm, float gx, float gy,
-                            float gz, float* p) {
+// |n.l| of a sample's quantised gradient g (n = -g / |g|: the sign does not matter, the
+// lighting is two-sided), or -1 for a zero gradient (unlit).
+inline float n_dot_l(const CompositeContext& c, float gx, float gy, float gz) {
     const float gg = gx * gx + gy * gy + gz * gz;
+    return gg > 0 ? std::fabs(gx * c.light[0] + gy * c.light[1] + gz * c.light[2]) / std::sqrt(gg)
+                  : -1.0f;
+}
+
+// Composites a sample of a visible material vm, lit with ndl from n_dot_l() (ignored where vm
+// is unlit), behind what pixel p holds; true once the pixel is opaque.
+inline bool composite_lit(const CompositeContext& c, const ViewMaterial& vm, float ndl, float* p) {
     float n_dot_l = 0, spec = 0;
-    if (vm.lit && gg > 0) {
-        n_dot_l = std::fabs(gx * c.light[0] + gy * c.light[1] + gz * c.light[2]) / std::sqrt(gg);
+    if (vm.lit && ndl >= 0) {
+        n_dot_l = ndl;
         if (vm.spec >= 0) {  // headlight: h = l
             const float x = std::min(n_dot_l, 1.0f) * kSpecularIntervals;
             const int k = std::min(int(x), kSpecularIntervals - 1);
@@ -151,6 +157,13 @@ inline bool shade_composite(const CompositeContext& c, const ViewMaterial& vm, f
     p[2] += t * (vm.e[2] + vm.d[2] * n_dot_l + vm.s[2] * spec);
     p[3] += t * vm.alpha;
     return p[3] >= c.threshold;
+}
+
+// Shades a sample of a visible material vm (gradient g) and composites it behind what pixel
+// p holds; true once the pixel is opaque.
+inline bool shade_composite(const CompositeContext& c, const ViewMaterial& vm, float gx, float gy,
+                            float gz, float* p) {
+    return composite_lit(c, vm, vm.lit ? n_dot_l(c, gx, gy, gz) : -1.0f, p);
 }
 
 // Calls sample(run, x) for every open pixel x in [x_first, x_hi] (x_first open) that a run of the
@@ -193,6 +206,50 @@ inline v4f lanes(const SwSample& s) {
     v4i wide = __builtin_convertvector(raw, v4i);
     wide &= v4i{0xffff, -1, -1, -1};  // the density is unsigned
     return __builtin_convertvector(wide, v4f);
+}
+
+// A visible sample of a scanline's row, between the two passes of composite_step.
+struct Pending {
+    v4f g;  // lanes 1..3: the (interpolated) quantised gradient
+    int x, material;
+};
+
+// ndl[i] = n_dot_l() of pending[i].g for i < n, four samples at a time on vectors (IEEE
+// square root and division: the same values as n_dot_l() one by one). A scalar square root
+// and division per sample were the longest chain from a sample's taps to its pixel.
+inline void n_dot_l_rows(const CompositeContext& c, const Pending* pending, int n, float* ndl) {
+    const v4f l0 = {c.light[0], c.light[0], c.light[0], c.light[0]},
+              l1 = {c.light[1], c.light[1], c.light[1], c.light[1]},
+              l2 = {c.light[2], c.light[2], c.light[2], c.light[2]};
+    const v4f zero = {0, 0, 0, 0}, none = {-1, -1, -1, -1};
+    int i = 0;
+    for (; i + 4 <= n; i += 4) {
+        const v4f a = pending[i].g, b = pending[i + 1].g, d = pending[i + 2].g,
+                  e = pending[i + 3].g;
+        // Lanes 1, 2, 3 of the four samples as three 4-vectors.
+        const v4f ab12 = __builtin_shufflevector(a, b, 1, 5, 2, 6),
+                  de12 = __builtin_shufflevector(d, e, 1, 5, 2, 6),
+                  ab3 = __builtin_shufflevector(a, b, 3, 7, 3, 7),
+                  de3 = __builtin_shufflevector(d, e, 3, 7, 3, 7);
+        const v4f gx = __builtin_shufflevector(ab12, de12, 0, 1, 4, 5),
+                  gy = __builtin_shufflevector(ab12, de12, 2, 3, 6, 7),
+                  gz = __builtin_shufflevector(ab3, de3, 0, 1, 4, 5);
+        const v4f gg = gx * gx + gy * gy + gz * gz;
+        const v4f dot = gx * l0 + gy * l1 + gz * l2;
+        v4i bits;
+        std::memcpy(&bits, &dot, sizeof bits);
+        bits &= v4i{0x7fffffff, 0x7fffffff, 0x7fffffff, 0x7fffffff};  // fabs
+        v4f magnitude;
+        std::memcpy(&magnitude, &bits, sizeof magnitude);
+#if defined(__SSE__)
+        const v4f length = __builtin_ia32_sqrtps(gg);
+#else
+        const v4f length = {std::sqrt(gg[0]), std::sqrt(gg[1]), std::sqrt(gg[2]), std::sqrt(gg[3])};
+#endif
+        const v4f r = gg > zero ? magnitude / length : none;
+        std::memcpy(ndl + i, &r, sizeof r);
+    }
+    for (; i < n; ++i) ndl[i] = n_dot_l(c, pending[i].g[1], pending[i].g[2], pending[i].g[3]);
 }
 
 }  // namespace sw_composite

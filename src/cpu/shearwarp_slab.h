@@ -82,12 +82,12 @@ inline double slab_fraction(const SliceSpan& span, double u, double U, double v,
     return std::max(0.0, hi - lo);
 }
 
-// shade_composite for a sample that stands for the fraction phi of its slab: opacity
+// composite_lit for a sample that stands for the fraction phi of its slab: opacity
 // corrected to that length (classify/optics.h), colour scaled with it (for constant
 // extinction the colour of a segment is its opacity times a constant; phi where the
 // material does not absorb).
-inline bool shade_composite_part(const CompositeContext& c, const ViewMaterial& vm, double phi,
-                                 float gx, float gy, float gz, float* p) {
+inline bool composite_part_lit(const CompositeContext& c, const ViewMaterial& vm, double phi,
+                               float ndl, float* p) {
     if (!(phi > 0)) return false;  // a ray that only touches the box
     ViewMaterial m = vm;
     // correct_opacity(alpha, 1, phi) from the tabulated extinction: one exponential.
@@ -96,7 +96,11 @@ inline bool shade_composite_part(const CompositeContext& c, const ViewMaterial& 
     const float k = vm.alpha > 0 ? a / vm.alpha : float(phi);
     for (int i = 0; i < 3; ++i) m.e[i] *= k, m.d[i] *= k, m.s[i] *= k;
     m.alpha = a;
-    return shade_composite(c, m, gx, gy, gz, p);
+    return composite_lit(c, m, ndl, p);
+}
+inline bool shade_composite_part(const CompositeContext& c, const ViewMaterial& vm, double phi,
+                                 float gx, float gy, float gz, float* p) {
+    return composite_part_lit(c, vm, phi, vm.lit ? n_dot_l(c, gx, gy, gz) : -1.0f, p);
 }
 
 // The sample at (u, v) in [0, nu - 1] x [0, nv - 1] of a slice, as composite_step takes it
