@@ -157,6 +157,25 @@ struct WarpRows {
     Image* image;
 };
 
+// Narrows [*first, *last] to pixels px whose position p0 + px * dp lies surely inside the
+// open interval (lo, hi), by a margin of 1e-9 (empty: *first > *last).
+inline void inner_line(double p0, double dp, double lo, double hi, int* first, int* last) {
+    constexpr double m = 1e-9;
+    if (dp == 0) {
+        if (!(p0 > lo + m && p0 < hi - m)) *first = *last + 1;
+        return;
+    }
+    double a = (lo + m - p0) / dp, b = (hi - m - p0) / dp;
+    if (a > b) std::swap(a, b);
+    if (!(a == a && b == b)) {  // NaN: nothing is sure
+        *first = *last + 1;
+        return;
+    }
+    // Strictly inside: px > a and px < b; beyond the row (or NaN) keeps the row's end.
+    if (a >= *first) *first = a >= double(*last) ? *last + 1 : int(std::floor(a)) + 1;
+    if (b <= *last) *last = b <= double(*first) ? *first - 1 : int(std::ceil(b)) - 1;
+}
+
 // Narrows [*first, *last] to the pixels px whose position p0 + px * dp may lie in the open
 // interval (lo, hi); the bounds are rounded outwards, so the pixels cut off lie outside.
 inline void clip_line(double p0, double dp, double lo, double hi, int* first, int* last) {
@@ -246,18 +265,19 @@ VVIS_CPU_CLONES __attribute__((flatten)) void warp_rows(const WarpRows& a, int r
             }
             for (int ch = 0; ch < 4; ++ch) o[ch] = acc[ch] / weight;
         };
-        // Four pixels at a time where all four are inside and fully covered: the positions,
-        // floors and weights as vectors (lane by lane the same operations as one(), so the
-        // same image), then per pixel its four taps.
+        // Four pixels at a time of [ia, ib], the pixels surely inside (-1, W) x (-1, H) (the
+        // margin covers the rounding of bx + px dxx, ~1e-13 here), where all four are fully
+        // covered: the positions, floors and weights as vectors (lane by lane the same
+        // operations as one(), so the same image), then per pixel its four taps. The others,
+        // at the row's ends and the footprint's edges, one by one.
+        int ia = first, ib = last;
+        inner_line(bx, dxx, -1.0, double(W), &ia, &ib);
+        inner_line(by, dyx, -1.0, double(H), &ia, &ib);
         int px = first;
-        for (; px + 3 <= last; px += 4) {
+        for (; px < std::min(ia, last + 1); ++px) one(px);
+        for (; px + 3 <= ib; px += 4) {
             const v4d pv = {double(px), double(px + 1), double(px + 2), double(px + 3)};
             const v4d x = bx + pv * dxx, y = by + pv * dyx;
-            const v4l inside = (x > -1.0) & (y > -1.0) & (x < double(W)) & (y < double(H));
-            if (!(inside[0] & inside[1] & inside[2] & inside[3])) {
-                for (int k = 0; k < 4; ++k) one(px + k);
-                continue;
-            }
             const v4i x0 = __builtin_convertvector(x + 1.0, v4i) - 1;
             const v4i y0 = __builtin_convertvector(y + 1.0, v4i) - 1;
             // Inside, x0 in [-1, W - 1] and y0 in [-1, H - 1]: fast[] is defined there.
