@@ -103,6 +103,32 @@ TEST(CliRender, BadOptionsExitWith2) {
     EXPECT_FALSE(none.good()) << "nothing is written for bad options";
 }
 
+// --min-opacity and --intermediate-scale reach the shear-warp: a threshold above the faint
+// materials composites fewer samples, a finer intermediate image more; bad values exit 2.
+TEST(CliRender, ShearWarpOptions) {
+    TempDir dir;
+    const auto samples = [&](const std::string& extra) {
+        const std::string json = dir.file("sw.json");
+        const test::RunResult r =
+            run_vvis("render " + kSample + " -o " + q(dir.file("sw.png")) +
+                     " --renderer shearwarp --size 48x48 --azimuth 30 --stats " + q(json) + extra);
+        EXPECT_EQ(r.status, 0) << r.output;
+        const std::string text = read_text(json);
+        const size_t at = text.find("\"samples\": ");
+        return at == std::string::npos ? -1LL : std::stoll(text.substr(at + 11));
+    };
+    const long long exact = samples(""), thresholded = samples(" --min-opacity 0.2"),
+                    fine = samples(" --intermediate-scale 2");
+    EXPECT_GT(exact, 0);
+    EXPECT_LT(thresholded, exact);
+    EXPECT_GT(fine, 2 * exact);
+    const std::string out = " -o " + q(dir.file("bad.png")) + " --renderer shearwarp";
+    const test::RunResult bad = run_vvis("render " + kSample + out + " --min-opacity 1.5");
+    EXPECT_EQ(bad.status, 2);
+    EXPECT_NE(bad.output.find("min-opacity"), std::string::npos) << bad.output;
+    EXPECT_EQ(run_vvis("render " + kSample + out + " --intermediate-scale 9").status, 2);
+}
+
 TEST(CliRender, BenchWritesTheTable) {
     TempDir dir;
     const test::RunResult r =

@@ -410,6 +410,39 @@ TEST(ShearWarp, MinOpacityDropsFaintMaterialsOnly) {
     EXPECT_GT(psnr(ia, ib), 25);
 }
 
+// The registry's renderer takes its options from each render's settings (the command line
+// and the viewer pass them so), and the image is the one a renderer with those options fixed
+// renders; a renderer constructed with options keeps them whatever the settings say.
+TEST(ShearWarp, OptionsComeWithTheSettings) {
+    register_cpu_renderers();
+    const Volume v = make_marschner_lobb(24);
+    const Scene scene = prepare_scene(v, ramp_tf(0.5));
+    const View view = view_at(30, 30, 48);
+    auto from_registry = create_renderer("shearwarp");
+    RenderSettings s;
+    s.shearwarp.min_opacity = 0.05;
+    s.shearwarp.intermediate_scale = 2;
+    RenderStats a, b, c;
+    const Image ia = from_registry->render(scene, view, s, &a);
+    ShearWarpRenderer fixed({0.05, 2});
+    const Image ib = fixed.render(scene, view, RenderSettings{}, &b);
+    EXPECT_EQ(a.samples, b.samples);
+    EXPECT_EQ(ia.rgba, ib.rgba);
+    // Back to the defaults: the cached encodings of min-opacity 0.05 are not reused.
+    const Image ic = from_registry->render(scene, view, RenderSettings{}, &c);
+    ShearWarpRenderer exact;
+    RenderStats d;
+    EXPECT_EQ(ic.rgba, exact.render(scene, view, RenderSettings{}, &d).rgba);
+    EXPECT_EQ(c.samples, d.samples);
+    EXPECT_NE(c.samples, a.samples);
+    RenderSettings bad;
+    bad.shearwarp.min_opacity = -0.1;
+    EXPECT_THROW(from_registry->render(scene, view, bad, nullptr), InputError);
+    bad.shearwarp = {0, 0};
+    EXPECT_THROW(from_registry->render(scene, view, bad, nullptr), InputError);
+    EXPECT_THROW(fixed.set_options({2, 1}), InputError);
+}
+
 TEST(ShearWarp, RegisteredAndRejectsPerspective) {
     register_cpu_renderers();
     auto r = create_renderer("shearwarp");

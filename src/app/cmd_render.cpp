@@ -33,6 +33,8 @@ struct RenderOptions {
     int texture_size = 0, slices = 0, stacks = 1, device = -1;
     double reclassify = 0.02;
     bool gradient_aware = false;
+    double min_opacity = 0;
+    int intermediate_scale = 1;
     double step = 1, azimuth = 0, elevation = 0, zoom = 1, brightness = 128, fov = 30;
     double termination = 0.99;
     double isovalue = NAN, threshold = NAN;  // data units; NaN = automatic
@@ -151,6 +153,8 @@ void run(const RenderOptions& o) {
     s.textures.format = o.texture_format;
     s.textures.tolerance = o.reclassify;
     s.textures.gradient_aware = o.gradient_aware;
+    s.shearwarp.min_opacity = o.min_opacity;
+    s.shearwarp.intermediate_scale = o.intermediate_scale;
     s.validate();
     std::unique_ptr<Renderer> renderer =
         create_renderer_for_backend(o.renderer, o.backend, o.device);
@@ -266,6 +270,12 @@ void add_render_command(CLI::App& app) {
                     "or light (radians) moves more than this; 0 = classify once (default 0.02)");
     cmd->add_flag("--gradient-aware", o->gradient_aware,
                   "texture-preint: integrate the 2D TF per slab on the CPU (vvis 6.1.1)");
+    cmd->add_option("--min-opacity", o->min_opacity,
+                    "shearwarp: materials less opaque than this over one X spacing count as "
+                    "transparent, as VolPack's minimum voxel opacity (default 0: exact)");
+    cmd->add_option("--intermediate-scale", o->intermediate_scale,
+                    "shearwarp: intermediate image pixels per voxel, 1..8 (default 1; 2 is "
+                    "sharper at ~4x the work)");
     cmd->add_option("--stats", o->stats, "write RenderStats as JSON");
     cmd->add_option("--turntable", o->turntable, "K views around Y, azimuth stepping 360/K");
     add_input_options(*cmd, o->input);

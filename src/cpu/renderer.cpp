@@ -53,6 +53,10 @@ void RenderSettings::validate() const {
         fail("texture-format", "must be rgba8, rgba4 or rgba16f, got '" + textures.format + "'");
     if (!(textures.tolerance >= 0) || !std::isfinite(textures.tolerance))
         fail("reclassify", "the re-classification tolerance must be a number >= 0");
+    if (!(shearwarp.min_opacity >= 0 && shearwarp.min_opacity <= 1))
+        fail("min-opacity", "must lie in [0, 1]");
+    if (shearwarp.intermediate_scale < 1 || shearwarp.intermediate_scale > 8)
+        fail("intermediate-scale", "must be an integer in 1..8");
 }
 
 void View::validate() const {

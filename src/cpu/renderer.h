@@ -72,6 +72,15 @@ struct RenderSettings {
         double tolerance = 0.02;
         bool gradient_aware = false;  // texture-preint: CPU slab integrals of the 2D TF
     } textures;
+    // shearwarp (cpu/shearwarp.h; a ShearWarpRenderer constructed with its own options
+    // ignores these): VolPack's minimum voxel opacity, below which a material's opacity over
+    // one X spacing counts as transparent (skipped, not composited; 0 = exact), and the
+    // intermediate image's pixels per voxel along each slice axis (1..8; 1 = the classic
+    // algorithm, 2 samples each slice on a grid twice as fine: sharper, ~4x the work).
+    struct ShearWarp {
+        double min_opacity = 0;
+        int intermediate_scale = 1;
+    } shearwarp;
 
     // Throws InputError (file "settings") for out-of-range values.
     void validate() const;

@@ -203,13 +203,10 @@ void composite_step(const CompositeContext& c, int y, const SliceSpan& span, flo
             pending[n] = Pending{g, x, mi};
             n += c.visible[size_t(mi)];
         };
-        // Two passes: the walk classifies every sample and keeps the visible ones, then
-        // those are shaded and composited. A narrow TF band leaves most samples of the
-        // kept cells transparent (bundled sample: 68 %), and a test per sample in one pass
-        // was a branch mispredicted about every other sample, each time stalling on the
-        // whole chain from the taps to the material; here nothing waits on it. Each pixel
-        // gets at most one sample of the row and the walk only moves right, so setting the
-        // links of the pixels made opaque afterwards changes nothing.
+        // Linear: a narrow TF band leaves most samples of the kept cells transparent
+        // (bundled sample: 68 %), and a test per sample in one pass was a branch
+        // mispredicted about every other sample, each time stalling on the whole chain from
+        // the taps to the material; in two passes (below) nothing waits on it.
         if (f.scale == 1) {
             int64_t walked = 0;
             const auto walk = [&](auto by_gradient) {
@@ -244,10 +241,13 @@ void composite_step(const CompositeContext& c, int y, const SliceSpan& span, flo
         };
         walk_runs(slice, kb, ke, f.scale, span.first, x_first, x_hi, next, sample);
     }
-    // Second pass, both modes: the visible samples lit (the gradients normalised four at a
-    // time, n_dot_l_rows) and composited. Nearest took its samples in one pass before; the
-    // scalar square root and division per sample were then its longest chain (ML 128^3,
-    // one thread: composite 2.53 -> 2.34 ms; linear 2.82 -> 2.69).
+    // Two passes, both modes: the walk classifies every sample and keeps the visible ones
+    // (without a branch), then those are lit (the gradients normalised four at a time,
+    // n_dot_l_rows) and composited. Each pixel gets at most one sample of the row and the
+    // walk only moves right, so setting the links of the pixels made opaque afterwards
+    // changes nothing. Nearest took its samples in one pass before; the scalar square root
+    // and division per sample were then its longest chain (ML 128^3, one thread: composite
+    // 2.53 -> 2.34 ms; linear 2.82 -> 2.69).
     n_dot_l_rows(c, pending, n, ndl);
     for (int i = 0; i < n; ++i) {
         const Pending& q = pending[i];
@@ -305,17 +305,23 @@ VVIS_CPU_CLONES __attribute__((flatten)) void composite_band(const CompositeCont
 }  // namespace
 
 // ---- [render] ----
+ShearWarpRenderer::ShearWarpRenderer() = default;
 ShearWarpRenderer::ShearWarpRenderer(ShearWarpOptions options) {
     set_options(options);
 }
 ShearWarpRenderer::~ShearWarpRenderer() = default;
 
 void ShearWarpRenderer::set_options(const ShearWarpOptions& options) {
-    if (!(options.min_opacity >= 0 && options.min_opacity <= 1))
-        throw InputError("settings", "min-opacity", "must lie in [0, 1]");
-    if (options.intermediate_scale < 1 || options.intermediate_scale > 8)
-        throw InputError("settings", "intermediate-scale", "must be an integer in 1..8");
+    RenderSettings check;
+    check.shearwarp = options;
+    check.validate();  // the ranges of RenderSettings::shearwarp
     std::lock_guard<std::mutex> lock(mutex_);
+    fixed_options_ = true;
+    apply_options(options);
+}
+
+void ShearWarpRenderer::apply_options(const ShearWarpOptions& options) {
+    // The encodings depend on the min-opacity (which runs are kept), not on the scale.
     if (options.min_opacity != options_.min_opacity)
         for (auto& axis : cache_)
             for (auto& slot : axis) slot.reset();
@@ -373,6 +379,7 @@ Image ShearWarpRenderer::render(const Scene& scene, const View& view,
         throw InputError("settings", "perspective",
                          "the shearwarp renderer renders orthographic views only");
     std::lock_guard<std::mutex> lock(mutex_);
+    if (!fixed_options_) apply_options(settings.shearwarp);  // validated with settings
     const auto start = std::chrono::steady_clock::now();
     RenderStats local;
     RenderStats& st = stats ? *stats : local;
@@ -388,6 +395,12 @@ Image ShearWarpRenderer::render(const Scene& scene, const View& view,
         std::max({double(dims.x) * sp.x, double(dims.y) * sp.y, double(dims.z) * sp.z});
     const Camera camera = make_camera(view, scene.box_max, extent);
     const Factor f = factor_view(camera, volume, options_.intermediate_scale);
+    // Pixel indices of the intermediate image are 32-bit (the warp's vectors).
+    if (double(f.width) * double(f.height) >= 2147483648.0)
+        throw InputError("settings", "intermediate-scale",
+                         "the intermediate image would have " + std::to_string(f.width) + " x " +
+                             std::to_string(f.height) +
+                             " pixels, more than 2^31: lower the intermediate scale");
     // Cubic reconstruction is not offered by the shear-warp: it samples linearly then.
     const bool linear = settings.interpolation != Interpolation::Nearest;
     bool built = false;

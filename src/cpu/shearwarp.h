@@ -19,12 +19,13 @@
 //     exp(-tau delta), optics.h; at the ends of a ray a fraction of it, see below). Per view, each
 //     material-table cell is turned into its opacity at delta and its source terms weighted by (1 -
 //     exp(-tau delta)) / tau, and classify's specular_power is tabulated per glossiness
-//     (shearwarp.cpp [tables]), so a sample costs lookups, one square root and one division. Opaque
+//     (shearwarp.cpp [tables]), so a sample costs lookups and a normalisation. Opaque
 //     intermediate pixels are skipped by path-compressed links per scanline (early termination);
 //     the walk over a row's runs follows those links, so runs behind opaque pixels cost an integer
-//     test, and a slice whose pixels are all opaque is not walked at all. Linear rows take two
-//     passes: the walk classifies and keeps the visible samples without a branch, then
-//     those are shaded and composited (most samples of a narrow TF band are transparent). Scanlines
+//     test, and a slice whose pixels are all opaque is not walked at all. Rows take two
+//     passes: the walk classifies and keeps the visible samples without a branch (most
+//     samples of a narrow TF band are transparent), then those are lit, their gradients
+//     normalised four at a time on vectors, and composited. Scanlines
 //     are composited in bands of 16, slice by slice, so the runs a band needs are contiguous.
 //     Along a ray, each slice's sample stands for the slab centred on it (trapezoidal
 //     weights: the first and last slices' for the half slab inside the box, from a second
@@ -59,14 +60,8 @@
 
 namespace vvis {
 
-struct ShearWarpOptions {
-    // VolPack's minimum voxel opacity: materials whose opacity over one X spacing is below
-    // this count as transparent (skipped and not composited). 0 = exact.
-    double min_opacity = 0;
-    // Intermediate-image pixels per voxel in each in-slice direction (1 = the classic
-    // algorithm; 2 samples each slice on a grid twice as fine: sharper, ~4x the work).
-    int intermediate_scale = 1;
-};
+// The renderer's options: RenderSettings::shearwarp (min-opacity, intermediate scale).
+using ShearWarpOptions = RenderSettings::ShearWarp;
 
 struct ShearWarpFrame {
     int axis = 2;  // principal axis of the last frame
@@ -87,14 +82,18 @@ struct SwVoxels;           // shearwarp_rle.h
 
 class ShearWarpRenderer : public Renderer {
   public:
-    explicit ShearWarpRenderer(ShearWarpOptions options = {});
+    // Default (the registry's): the options come with each render's settings.shearwarp.
+    // With options (benches, tests): these, whatever the settings say.
+    ShearWarpRenderer();
+    explicit ShearWarpRenderer(ShearWarpOptions options);
     ~ShearWarpRenderer() override;
     std::string name() const override { return "shearwarp"; }
     Image render(const Scene& scene, const View& view, const RenderSettings& settings,
                  RenderStats* stats) override;
 
     const ShearWarpOptions& options() const { return options_; }
-    void set_options(const ShearWarpOptions& options);  // drops the cache when needed
+    // Fixes the options (as the constructor with options does); drops the cache when needed.
+    void set_options(const ShearWarpOptions& options);
     const ShearWarpFrame& last_frame() const { return last_; }
     // The encoding for (axis, nearest or linear), built if needed: for tests and benches
     // (like voxel_field(), not synchronised with render(): call from one thread).
@@ -106,6 +105,8 @@ class ShearWarpRenderer : public Renderer {
 
   private:
     ShearWarpOptions options_;
+    bool fixed_options_ = false;                          // else from RenderSettings::shearwarp
+    void apply_options(const ShearWarpOptions& options);  // with mutex_ held
     ShearWarpFrame last_;
     std::mutex mutex_;
     // Cache: key (classification, volume, gradients) and one slot per axis x mode.

@@ -159,13 +159,6 @@ inline bool composite_lit(const CompositeContext& c, const ViewMaterial& vm, flo
     return p[3] >= c.threshold;
 }
 
-// Shades a sample of a visible material vm (gradient g) and composites it behind what pixel
-// p holds; true once the pixel is opaque.
-inline bool shade_composite(const CompositeContext& c, const ViewMaterial& vm, float gx, float gy,
-                            float gz, float* p) {
-    return composite_lit(c, vm, vm.lit ? n_dot_l(c, gx, gy, gz) : -1.0f, p);
-}
-
 // Calls sample(run, x) for every open pixel x in [x_first, x_hi] (x_first open) that a run of the
 // row [kb, ke) reaches: the pixels whose sample position u = x / scale + cu lies in the run's cells
 // [a - offset, a + len - offset) (offset 0 for cells, 1/2 for voxels), that is x in [scale a +

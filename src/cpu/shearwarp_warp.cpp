@@ -13,6 +13,7 @@
 #include <limits>
 
 #include "core/cpu_dispatch.h"
+#include "core/memory.h"
 
 namespace vvis {
 
@@ -158,9 +159,13 @@ struct WarpRows {
 };
 
 // Narrows [*first, *last] to pixels px whose position p0 + px * dp lies surely inside the
-// open interval (lo, hi), by a margin of 1e-9 (empty: *first > *last).
+// open interval (lo, hi) (empty: *first > *last): by a margin of 1e-9 plus the rounding of
+// p0 + px * dp, relative to its terms (a fixed margin let a pixel at p0 ~ -4e7 land exactly
+// on hi).
 inline void inner_line(double p0, double dp, double lo, double hi, int* first, int* last) {
-    constexpr double m = 1e-9;
+    const double reach = std::max(std::fabs(double(*first)), std::fabs(double(*last)));
+    const double m =
+        1e-9 + 1e-14 * (std::fabs(p0) + std::fabs(dp) * reach + std::fabs(lo) + std::fabs(hi));
     if (dp == 0) {
         if (!(p0 > lo + m && p0 < hi - m)) *first = *last + 1;
         return;
@@ -171,7 +176,7 @@ inline void inner_line(double p0, double dp, double lo, double hi, int* first, i
         *first = *last + 1;
         return;
     }
-    // Strictly inside: px > a and px < b; beyond the row (or NaN) keeps the row's end.
+    // Strictly inside: px > a and px < b; a bound beyond the row keeps the row's end.
     if (a >= *first) *first = a >= double(*last) ? *last + 1 : int(std::floor(a)) + 1;
     if (b <= *last) *last = b <= double(*first) ? *first - 1 : int(std::ceil(b)) - 1;
 }
@@ -351,12 +356,20 @@ void sw_warp(const SwFactor& f, const Camera& camera, const double box_max[3],
     const int* lo = both_lo.data();
     const int* hi = both_hi.data();
     // The cells' fast flags, with a guard row before (y0 = -1, and x0 = -1 of row 0). The
-    // last column is never fast (both_hi <= W - 2), so x0 = -1 of row y0 reads a zero.
-    std::vector<uint8_t> fast_cells(size_t(W) * size_t(H + 1) + 1, 0);
+    // last column is never fast (a cell there has no right-hand taps; both_hi <= W - 2), so
+    // x0 = -1 of row y0 reads a zero. Rows in parallel: at intermediate scale 8 the table of
+    // a large volume has hundreds of MB.
+    LargeVector<uint8_t> fast_cells(size_t(W) * size_t(H + 1) + 1);  // not zero-filled
     uint8_t* fast = fast_cells.data() + W + 1;
-    for (int y = 0; y + 1 < H; ++y)
-        for (int x = std::max(lo[y], 0); x <= std::min(hi[y], W - 1); ++x)
-            fast[size_t(y) * size_t(W) + size_t(x)] = 1;
+    std::memset(fast_cells.data(), 0, size_t(W) + 1);
+    tbb::parallel_for(tbb::blocked_range<int>(0, H), [&](const tbb::blocked_range<int>& r) {
+        for (int y = r.begin(); y != r.end(); ++y) {
+            uint8_t* row = fast + size_t(y) * size_t(W);
+            std::memset(row, 0, size_t(W));
+            if (y + 1 < H)
+                for (int x = std::max(lo[y], 0); x <= std::min(hi[y], W - 2); ++x) row[x] = 1;
+        }
+    });
     const WarpRows rows{in,
                         cov,
                         lo,
