@@ -17,6 +17,10 @@ struct Preferences {
     int image_width = 0, image_height = 0;
     int preview_size = 160;
     double step = 1.0;
+    // Shear-warp (6.3; RenderSettings::shearwarp): VolPack's minimum voxel opacity (0 =
+    // exact) and the intermediate image's pixels per voxel (1..8).
+    double shearwarp_min_opacity = 0;
+    int shearwarp_intermediate_scale = 1;
     // Display (5.3): brightness at start, 0..255, 128 neutral.
     int brightness = 128;
     std::string renderer = "raycast-1";

@@ -257,6 +257,8 @@ RenderSettings Viewer::settings(bool preview) const {
     if (preview) s.interpolation = Interpolation::Nearest;
     s.textures.size = prefs_.texture_size();
     s.textures.slices = prefs_.slices();
+    s.shearwarp.min_opacity = prefs_.shearwarp_min_opacity;
+    s.shearwarp.intermediate_scale = preview ? 1 : prefs_.shearwarp_intermediate_scale;
     s.isovalue = s.hit_threshold = isovalue_;
     return s;
 }

@@ -131,6 +131,15 @@ void Viewer::draw_windows() {
             prefs_.step = step;
             changed = true;
         }
+        ImGui::TextUnformatted("Shear-warp");
+        float min_opacity = float(prefs_.shearwarp_min_opacity);
+        if (ImGui::SliderFloat("min voxel opacity (0 = exact)", &min_opacity, 0.0f, 0.2f, "%.3f")) {
+            prefs_.shearwarp_min_opacity = std::clamp(double(min_opacity), 0.0, 1.0);
+            changed = true;
+        }
+        changed |= ImGui::SliderInt("intermediate pixels per voxel",
+                                    &prefs_.shearwarp_intermediate_scale, 1, 4);
+        prefs_.shearwarp_intermediate_scale = std::clamp(prefs_.shearwarp_intermediate_scale, 1, 8);
         ImGui::TextUnformatted("Display");
         changed |= ImGui::SliderInt("default brightness", &prefs_.brightness, 0, 255);
         prefs_.image_width = std::clamp(prefs_.image_width, 0, 8192);

@@ -147,6 +147,8 @@ TEST(Preferences, RoundTripAndDefaultsForBadLines) {
     p.step = 0.5;
     p.brightness = 77;
     p.renderer = "shearwarp";
+    p.shearwarp_min_opacity = 0.05;
+    p.shearwarp_intermediate_scale = 2;
     app::save_preferences(p, dir.file("p.conf"));
     std::vector<std::string> warnings;
     const app::Preferences back = app::load_preferences(dir.file("p.conf"), &warnings);
@@ -155,10 +157,13 @@ TEST(Preferences, RoundTripAndDefaultsForBadLines) {
     EXPECT_EQ(back.stack_bytes(), 4LL * 128 * 128 * 512);
 
     write_text(dir.file("bad.conf"),
-               "brightness = 999\nstep = nan\nnonsense\nfoo = 1\nslices_exponent = 5\n");
+               "brightness = 999\nstep = nan\nnonsense\nfoo = 1\nslices_exponent = 5\n"
+               "shearwarp_min_opacity = 2\nshearwarp_intermediate_scale = 9\n");
     warnings.clear();
     const app::Preferences bad = app::load_preferences(dir.file("bad.conf"), &warnings);
-    EXPECT_EQ(warnings.size(), 4u);
+    EXPECT_EQ(warnings.size(), 6u);
+    EXPECT_EQ(bad.shearwarp_min_opacity, 0.0);
+    EXPECT_EQ(bad.shearwarp_intermediate_scale, 1);
     EXPECT_EQ(bad.brightness, 128);
     EXPECT_EQ(bad.step, 1.0);
     EXPECT_EQ(bad.slices_exponent, 5);
