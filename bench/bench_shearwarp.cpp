@@ -4,7 +4,7 @@
 //   build/bench_shearwarp [--size N] [--views V] [--runs R] [--out DIR] [--sample FILE]
 //                         [--cases ml,sphere,sample] [--interp linear,nearest]
 //                         [--scales 1,2,3] [--threads 1,2] [--no-reference] [--no-volpack]
-//                         [--grid-limit]
+//                         [--grid-limit] [--minima ROUNDS]
 //
 // Cases: Marschner-Lobb 128^3 and the 256^3 test sphere (uint8) with the ML ramp TF of
 // bench_render (lit, headlight), PSNR against `reference --analytic ml|sphere`; the bundled
@@ -29,6 +29,9 @@
 // also renders, for the analytic cases' first view, the exact `reference` on the grid and
 // raycast-1 with cubic reconstruction at step 1/4, against the analytic reference: how close
 // to the signal any renderer that samples this grid gets (the bound behind target 1).
+// --minima ROUNDS prints instead, per case x interp x scale x threads, the composite and warp
+// times as the mean over the views of each view's fastest of ROUNDS frames (for A/B runs of
+// two builds on a shared machine; with --no-reference it renders nothing else).
 #include <tbb/global_control.h>
 
 #include <algorithm>
@@ -140,6 +143,7 @@ int main(int argc, char** argv) {
     std::vector<Interpolation> interps = {Interpolation::Linear, Interpolation::Nearest};
     std::vector<int> scales = {1, 2, 3}, thread_counts = {1, 2};
     bool with_reference = true, with_volpack = true, grid_limit = false, lists_ok = true;
+    int minima = 0;  // --minima ROUNDS
     const auto int_list = [&](const char* text) {
         std::vector<int> out;
         for (const std::string& item : bench::split_list(text)) {
@@ -174,6 +178,9 @@ int main(int argc, char** argv) {
             with_volpack = false;
         } else if (a == "--grid-limit") {
             grid_limit = true;
+        } else if (i + 1 < argc && a == "--minima") {
+            minima = std::atoi(argv[++i]);
+            lists_ok = lists_ok && minima > 0;
         } else {
             rest.push_back(argv[i]);
         }
@@ -186,7 +193,8 @@ int main(int argc, char** argv) {
         !bench::parse_render_bench_options(int(rest.size()), rest.data(), true, &opts)) {
         std::fprintf(stderr,
                      "  [--cases ml,sphere,sample] [--interp linear,nearest] [--scales 1,2,3]\n"
-                     "  [--threads 1,2] [--no-reference] [--no-volpack] [--grid-limit]\n");
+                     "  [--threads 1,2] [--no-reference] [--no-volpack] [--grid-limit]\n"
+                     "  [--minima ROUNDS]\n");
         return 2;
     }
     if (grid_limit && !with_reference)
@@ -259,6 +267,40 @@ int main(int argc, char** argv) {
                       "on the grid %.2f dB, raycast-1 cubic step 0.25 %.2f dB",
                       k.name.c_str(), k.grid_psnr, k.cubic_psnr);
         notes.push_back(buf);
+    }
+    if (minima > 0) {
+        // Per phase, the mean over the views of each view's fastest of ROUNDS frames: on a
+        // shared machine the minimum of many frames is what moves least between runs, so two
+        // builds run one after the other several times compare by it (A/B of a change).
+        std::printf(
+            "%dx%d, %d views at elevation 20, per view the minimum of %d frames\n\n"
+            "| case | interp | scale | threads | composite ms | warp ms |\n"
+            "|---|---|---|---|---|---|\n",
+            size, size, views, minima);
+        for (const Case& c : cases)
+            for (Interpolation interp : interps)
+                for (int scale : scales)
+                    for (int threads : thread_counts) {
+                        tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
+                                                  size_t(threads));
+                        RenderSettings s;
+                        s.interpolation = interp;
+                        ShearWarpRenderer r(ShearWarpOptions{0.0, scale});
+                        std::vector<double> composite(size_t(views), 1e300), warp = composite;
+                        for (int round = 0; round < minima; ++round)
+                            for (int k = 0; k < views; ++k) {
+                                r.render(c.scene, view_at(k), s, nullptr);
+                                composite[size_t(k)] =
+                                    std::min(composite[size_t(k)], r.last_frame().composite_ms);
+                                warp[size_t(k)] = std::min(warp[size_t(k)], r.last_frame().warp_ms);
+                            }
+                        double cm = 0, wm = 0;
+                        for (int k = 0; k < views; ++k)
+                            cm += composite[size_t(k)] / views, wm += warp[size_t(k)] / views;
+                        std::printf("| %s | %s | %d | %d | %.3f | %.3f |\n", c.name.c_str(),
+                                    interpolation_name(interp), scale, threads, cm, wm);
+                    }
+        return 0;
     }
     std::printf("%dx%d, %d views at elevation 20, median of %d runs\n\n", size, size, views, runs);
 #ifndef VVIS_HAVE_VOLPACK
