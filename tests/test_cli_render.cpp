@@ -127,6 +127,11 @@ TEST(CliRender, ShearWarpOptions) {
     EXPECT_EQ(bad.status, 2);
     EXPECT_NE(bad.output.find("min-opacity"), std::string::npos) << bad.output;
     EXPECT_EQ(run_vvis("render " + kSample + out + " --intermediate-scale 9").status, 2);
+    // Given to another renderer: rendered, with a warning that they do nothing there.
+    const test::RunResult other = run_vvis("render " + kSample + " -o " + q(dir.file("mip.png")) +
+                                           " --renderer mip --size 16x16 --min-opacity 0.1");
+    EXPECT_EQ(other.status, 0) << other.output;
+    EXPECT_NE(other.output.find("renderer mip ignores them"), std::string::npos) << other.output;
 }
 
 TEST(CliRender, BenchWritesTheTable) {

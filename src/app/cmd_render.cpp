@@ -156,6 +156,11 @@ void run(const RenderOptions& o) {
     s.shearwarp.min_opacity = o.min_opacity;
     s.shearwarp.intermediate_scale = o.intermediate_scale;
     s.validate();
+    if (o.renderer != "shearwarp" && (o.min_opacity != 0 || o.intermediate_scale != 1))
+        std::fprintf(stderr,
+                     "vvis: --min-opacity and --intermediate-scale are shearwarp settings; "
+                     "renderer %s ignores them\n",
+                     o.renderer.c_str());
     std::unique_ptr<Renderer> renderer =
         create_renderer_for_backend(o.renderer, o.backend, o.device);
     std::unique_ptr<tbb::global_control> limit;
