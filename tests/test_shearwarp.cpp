@@ -576,6 +576,17 @@ Volume anisotropic_ball(const double centre[3]) {
     return v;
 }
 
+// Pixels the reference shows (alpha > 0.05) that img leaves empty; *shown counts the former.
+int missing_pixels(const Image& img, const Image& ref, int* shown = nullptr) {
+    int missing = 0, seen = 0;
+    for (size_t i = 3; i < img.rgba.size(); i += 4) {
+        seen += ref.rgba[i] > 0.05f;
+        missing += ref.rgba[i] > 0.05f && !(img.rgba[i] > 0.0f);
+    }
+    if (shown) *shown = seen;
+    return missing;
+}
+
 // A small ball near a corner of an anisotropic volume: the warp leaves out the pixels whose
 // taps all lie outside the composited part of the intermediate image, so nothing the
 // reference shows may be missing, at views with shears of either sign on every axis.
@@ -592,11 +603,8 @@ TEST(ShearWarp, AnOffCentreObjectIsWarpedWhole) {
             for (Interpolation interp : {Interpolation::Linear, Interpolation::Nearest}) {
                 s.interpolation = interp;
                 const Image img = r.render(scene, view, s, nullptr);
-                int missing = 0, shown = 0;
-                for (size_t i = 3; i < img.rgba.size(); i += 4) {
-                    shown += ref.rgba[i] > 0.05f;
-                    missing += ref.rgba[i] > 0.05f && !(img.rgba[i] > 0.0f);
-                }
+                int shown = 0;
+                const int missing = missing_pixels(img, ref, &shown);
                 const char* name = interp == Interpolation::Linear ? "linear" : "nearest";
                 EXPECT_GT(shown, 100) << az << "/" << el;
                 EXPECT_EQ(missing, 0) << name << " " << az << "/" << el;
@@ -623,9 +631,7 @@ TEST(ShearWarp, AnObjectCutByAFaceKeepsItsSilhouette) {
             for (Interpolation interp : {Interpolation::Linear, Interpolation::Nearest}) {
                 s.interpolation = interp;
                 const Image img = r.render(scene, view, s, nullptr);
-                int missing = 0;
-                for (size_t i = 3; i < img.rgba.size(); i += 4)
-                    missing += ref.rgba[i] > 0.05f && !(img.rgba[i] > 0.0f);
+                const int missing = missing_pixels(img, ref);
                 const bool linear = interp == Interpolation::Linear;
                 // nearest: up to 2 pixels where its half-voxel rounding moves the thin rim of
                 // the ball below the TF's threshold (az 80: the nearest voxels of a ray at
