@@ -4,7 +4,7 @@
 //   build/bench_shearwarp [--size N] [--views V] [--runs R] [--out DIR] [--sample FILE]
 //                         [--cases ml,sphere,sample] [--interp linear,nearest]
 //                         [--scales 1,2,3] [--threads 1,2] [--no-reference] [--no-volpack]
-//                         [--grid-limit] [--minima ROUNDS]
+//                         [--grid-limit] [--minima ROUNDS] [--gradient central|fourth-order]
 //
 // Cases: Marschner-Lobb 128^3 and the 256^3 test sphere (uint8) with the ML ramp TF of
 // bench_render (lit, headlight), PSNR against `reference --analytic ml|sphere`; the bundled
@@ -32,6 +32,10 @@
 // --minima ROUNDS prints instead, per case x interp x scale x threads, the composite and warp
 // times as the mean over the views of each view's fastest of ROUNDS frames (for A/B runs of
 // two builds on a shared machine; with --no-reference it renders nothing else).
+// --gradient FILTER estimates the voxel gradients of every case with that filter
+// (core/gradient.h; default central); vvis and the VolPack rows the targets use get the same
+// gradients (the same scene), and with fourth-order one more VolPack row shades with central
+// differences, vvis's default.
 #include <tbb/global_control.h>
 
 #include <algorithm>
@@ -144,6 +148,7 @@ int main(int argc, char** argv) {
     std::vector<int> scales = {1, 2, 3}, thread_counts = {1, 2};
     bool with_reference = true, with_volpack = true, grid_limit = false, lists_ok = true;
     int minima = 0;  // --minima ROUNDS
+    GradientFilter gradient_filter = GradientFilter::Central;
     const auto int_list = [&](const char* text) {
         std::vector<int> out;
         for (const std::string& item : bench::split_list(text)) {
@@ -178,6 +183,8 @@ int main(int argc, char** argv) {
             with_volpack = false;
         } else if (a == "--grid-limit") {
             grid_limit = true;
+        } else if (i + 1 < argc && a == "--gradient") {
+            lists_ok = lists_ok && parse_gradient_filter(argv[++i], &gradient_filter);
         } else if (i + 1 < argc && a == "--minima") {
             minima = std::atoi(argv[++i]);
             lists_ok = lists_ok && minima > 0;
@@ -194,7 +201,7 @@ int main(int argc, char** argv) {
         std::fprintf(stderr,
                      "  [--cases ml,sphere,sample] [--interp linear,nearest] [--scales 1,2,3]\n"
                      "  [--threads 1,2] [--no-reference] [--no-volpack] [--grid-limit]\n"
-                     "  [--minima ROUNDS]\n");
+                     "  [--minima ROUNDS] [--gradient central|fourth-order]\n");
         return 2;
     }
     if (grid_limit && !with_reference)
@@ -218,6 +225,7 @@ int main(int argc, char** argv) {
         std::string key, name;
         Volume volume;
         Scene scene;
+        Scene central_scene;  // --gradient other than central: VolPack's extra row
         Image reference;
         double grid_psnr = 0, cubic_psnr = 0;  // --grid-limit
     };
@@ -243,9 +251,13 @@ int main(int argc, char** argv) {
     }
     std::vector<std::string> notes;
     for (Case& k : cases) {
-        k.scene =
-            prepare_scene(k.volume, k.key != "sample" ? parse_transfer_function(kRampTf, "ramp")
-                                                      : automatic_transfer_function(k.volume));
+        const TransferFunction tf = k.key != "sample" ? parse_transfer_function(kRampTf, "ramp")
+                                                      : automatic_transfer_function(k.volume);
+        SceneOptions so;
+        so.gradient_filter = gradient_filter;
+        k.scene = prepare_scene(k.volume, tf, so);
+        if (gradient_filter != GradientFilter::Central && with_volpack)
+            k.central_scene = prepare_scene(k.volume, tf);
         if (!with_reference) continue;
         RenderSettings s;
         s.analytic = k.key == "sample" ? "" : k.key;
@@ -302,7 +314,8 @@ int main(int argc, char** argv) {
                     }
         return 0;
     }
-    std::printf("%dx%d, %d views at elevation 20, median of %d runs\n\n", size, size, views, runs);
+    std::printf("%dx%d, %d views at elevation 20, median of %d runs, %s gradients\n\n", size, size,
+                views, runs, gradient_filter_name(gradient_filter));
 #ifndef VVIS_HAVE_VOLPACK
     std::printf("VolPack was not found at configure time (volpack.h + libvolpack): vvis only.\n\n");
 #endif
@@ -454,31 +467,21 @@ int main(int argc, char** argv) {
 #ifdef VVIS_HAVE_VOLPACK
         // ---- VolPack ----
         if (with_volpack) try {
-                bench::VolPackPeer peer(c.scene, {});
-                if (!peer.warning().empty())
-                    notes.push_back(c.name + ": VolPack: " + peer.warning());
                 struct VpConfig {
                     int channels;
                     double min_opacity;
                 };
-                std::vector<VpConfig> vp_configs = {{3, 0.0}};
-                if (peer.grey_ok()) vp_configs.push_back({1, 0.0});
-                vp_configs.push_back({3, 0.05});
-                double classified_at = -1, setup = 0, rebuild = 0;
-                for (const VpConfig& cfg : vp_configs) {
-                    if (cfg.min_opacity != classified_at) {
-                        peer.set_min_voxel_opacity(cfg.min_opacity);
-                        release_cached_blocks();  // and malloc_trim: fresh pages, as for vvis
-                        setup = peer.classify();
-                        rebuild = peer.classify();  // its blocks freed and taken again
-                        classified_at = cfg.min_opacity;
-                    }
+                // One VolPack row: classified already; label_extra names a variant.
+                const auto measure = [&](bench::VolPackPeer& peer, const VpConfig& cfg,
+                                         double setup, double rebuild,
+                                         const std::string& label_extra) {
                     Row row;
                     row.volpack = true;
                     row.renderer = std::string("volpack ") + (cfg.channels == 3 ? "rgb" : "grey") +
-                                   (cfg.min_opacity > 0 ? " min-opacity 0.05" : "") + " (" +
-                                   std::to_string(peer.materials(cfg.channels)) + " material" +
-                                   (peer.materials(cfg.channels) > 1 ? "s" : "") + ")";
+                                   (cfg.min_opacity > 0 ? " min-opacity 0.05" : "") + label_extra +
+                                   " (" + std::to_string(peer.materials(cfg.channels)) +
+                                   " material" + (peer.materials(cfg.channels) > 1 ? "s" : "") +
+                                   ")";
                     row.interp = "pre-classified bilinear";
                     row.scale = "1";
                     row.threads = 1;
@@ -490,9 +493,10 @@ int main(int argc, char** argv) {
                     if (!out.empty())
                         write_image(
                             first,
-                            io::join_path(out, c.key + "-volpack-" +
-                                                   (cfg.channels == 3 ? "rgb" : "grey") +
-                                                   (cfg.min_opacity > 0 ? "-min" : "") + ".png"));
+                            io::join_path(
+                                out, c.key + "-volpack-" + (cfg.channels == 3 ? "rgb" : "grey") +
+                                         (cfg.min_opacity > 0 ? "-min" : "") +
+                                         (label_extra.empty() ? "" : "-central") + ".png"));
                     for (int k = 0; k < views; ++k) peer.render(view_at(k), cfg.channels, &f);
                     std::vector<double> per_run, shade;
                     for (int run = 0; run < runs; ++run) {
@@ -517,6 +521,29 @@ int main(int argc, char** argv) {
                                   c.name.c_str(), row.renderer.c_str(), peer.prepare_ms(),
                                   median(shade), peer.rle_mb());
                     notes.push_back(buf);
+                };
+                bench::VolPackPeer peer(c.scene, {});
+                if (!peer.warning().empty())
+                    notes.push_back(c.name + ": VolPack: " + peer.warning());
+                std::vector<VpConfig> vp_configs = {{3, 0.0}};
+                if (peer.grey_ok()) vp_configs.push_back({1, 0.0});
+                vp_configs.push_back({3, 0.05});
+                double classified_at = -1, setup = 0, rebuild = 0;
+                for (const VpConfig& cfg : vp_configs) {
+                    if (cfg.min_opacity != classified_at) {
+                        peer.set_min_voxel_opacity(cfg.min_opacity);
+                        release_cached_blocks();  // and malloc_trim: fresh pages, as for vvis
+                        setup = peer.classify();
+                        rebuild = peer.classify();  // its blocks freed and taken again
+                        classified_at = cfg.min_opacity;
+                    }
+                    measure(peer, cfg, setup, rebuild, "");
+                }
+                if (c.central_scene.volume) {  // VolPack shading vvis's default gradients
+                    bench::VolPackPeer central(c.central_scene, {});
+                    release_cached_blocks();
+                    const double cold = central.classify();
+                    measure(central, {3, 0.0}, cold, central.classify(), ", central gradients");
                 }
             } catch (const std::exception& e) {
                 notes.push_back(c.name + ": VolPack failed: " + e.what());
@@ -525,7 +552,8 @@ int main(int argc, char** argv) {
         const Row* vp = nullptr;
         for (const Row& r : rows)
             if (r.volpack && r.renderer.find("rgb") != std::string::npos &&
-                r.renderer.find("min-opacity") == std::string::npos)
+                r.renderer.find("min-opacity") == std::string::npos &&
+                r.renderer.find("central") == std::string::npos)
                 vp = &r;
         const Row* sw1 = nullptr;
         for (const Row& r : rows)

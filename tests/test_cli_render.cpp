@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "core/image.h"
+#include "core/metrics.h"
 #include "test_util.h"
 
 namespace vvis {
@@ -132,6 +133,23 @@ TEST(CliRender, ShearWarpOptions) {
                                            " --renderer mip --size 16x16 --min-opacity 0.1");
     EXPECT_EQ(other.status, 0) << other.output;
     EXPECT_NE(other.output.find("renderer mip ignores them"), std::string::npos) << other.output;
+}
+
+// --gradient reaches the scene: fourth-order normals change the lit sample a little; a bad
+// name exits 2 and lists the filters.
+TEST(CliRender, GradientFilter) {
+    TempDir dir;
+    const std::string base = "render " + kSample + " --renderer raycast-1 --size 48x48 -o ";
+    ASSERT_EQ(run_vvis(base + q(dir.file("c.png"))).status, 0);
+    const test::RunResult four = run_vvis(base + q(dir.file("f.png")) + " --gradient fourth-order");
+    ASSERT_EQ(four.status, 0) << four.output;
+    const double d = psnr(read_image(dir.file("c.png")), read_image(dir.file("f.png")));
+    EXPECT_LT(d, 60) << "other normals, other shading";
+    EXPECT_GT(d, 25) << "the same head";
+    const test::RunResult bad = run_vvis(base + q(dir.file("b.png")) + " --gradient sobel");
+    EXPECT_EQ(bad.status, 2);
+    EXPECT_NE(bad.output.find("--gradient"), std::string::npos) << bad.output;
+    EXPECT_NE(bad.output.find("fourth-order"), std::string::npos) << bad.output;
 }
 
 TEST(CliRender, BenchWritesTheTable) {

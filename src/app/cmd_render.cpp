@@ -28,7 +28,7 @@ struct RenderOptions {
     std::vector<std::string> files;
     InputOptions input;
     std::string out, tf, renderer = "raycast-2", size = "512x512", interp = "linear";
-    std::string stats, backend, analytic;
+    std::string stats, backend, analytic, gradient = "central";
     std::string texture_format = "rgba8";
     int texture_size = 0, slices = 0, stacks = 1, device = -1;
     double reclassify = 0.02;
@@ -156,6 +156,11 @@ void run(const RenderOptions& o) {
     s.shearwarp.min_opacity = o.min_opacity;
     s.shearwarp.intermediate_scale = o.intermediate_scale;
     s.validate();
+    GradientFilter gradient_filter = GradientFilter::Central;
+    if (!parse_gradient_filter(o.gradient, &gradient_filter))
+        throw InputError("command line", "--gradient",
+                         std::string("must be one of ") + gradient_filter_names() + ", got '" +
+                             o.gradient + "'");
     if (o.renderer != "shearwarp" && (o.min_opacity != 0 || o.intermediate_scale != 1))
         std::fprintf(stderr,
                      "vvis: --min-opacity and --intermediate-scale are shearwarp settings; "
@@ -184,6 +189,7 @@ void run(const RenderOptions& o) {
     }
     SceneOptions so;
     so.need_gradients = renderer->needs_gradients();
+    so.gradient_filter = gradient_filter;
     const Scene scene = prepare_scene(v, std::move(tf), so);
     const double setup_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -241,6 +247,9 @@ void add_render_command(CLI::App& app) {
     cmd->add_option("--size", o->size, "image size WxH (default 512x512)");
     cmd->add_option("--step", o->step, "sample distance in units of the X spacing (default 1)");
     cmd->add_option("--interp", o->interp, "reconstruction: nearest, linear (default), cubic");
+    cmd->add_option("--gradient", o->gradient,
+                    "voxel gradient estimate: central (default) or fourth-order (five-point "
+                    "differences: sharper normals on fine detail, a little more noise)");
     cmd->add_option("--azimuth", o->azimuth, "degrees about +Y (default 0: looking along -Z)");
     cmd->add_option("--elevation", o->elevation, "degrees about the camera's X axis");
     cmd->add_option("--zoom", o->zoom, "1 = image height spans 1.5 x the largest extent");

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/gradient.h"
 #include "core/io/io_util.h"
 
 namespace vvis::app {
@@ -62,6 +63,7 @@ std::string preferences_to_text(const Preferences& p) {
       << "image_height = " << p.image_height << "\n"
       << "preview_size = " << p.preview_size << "\n"
       << "step = " << shortest(p.step) << "\n"
+      << "gradient_filter = " << p.gradient_filter << "\n"
       << "shearwarp_min_opacity = " << shortest(p.shearwarp_min_opacity) << "\n"
       << "shearwarp_intermediate_scale = " << p.shearwarp_intermediate_scale << "\n"
       << "brightness = " << p.brightness << "\n"
@@ -115,7 +117,11 @@ Preferences load_preferences(const std::string& path, std::vector<std::string>* 
             ok = parse_int(value, 16, 4096, &p.preview_size);
         else if (key == "step")
             ok = parse_double(value, 1e-3, 100, &p.step);
-        else if (key == "shearwarp_min_opacity")
+        else if (key == "gradient_filter") {
+            GradientFilter f;
+            ok = parse_gradient_filter(value, &f);
+            if (ok) p.gradient_filter = value;
+        } else if (key == "shearwarp_min_opacity")
             ok = parse_double(value, 0, 1, &p.shearwarp_min_opacity);
         else if (key == "shearwarp_intermediate_scale")
             ok = parse_int(value, 1, 8, &p.shearwarp_intermediate_scale);

@@ -17,6 +17,8 @@ struct Preferences {
     int image_width = 0, image_height = 0;
     int preview_size = 160;
     double step = 1.0;
+    // Voxel gradients (core/gradient.h): "central" or "fourth-order".
+    std::string gradient_filter = "central";
     // Shear-warp (6.3; RenderSettings::shearwarp): VolPack's minimum voxel opacity (0 =
     // exact) and the intermediate image's pixels per voxel (1..8).
     double shearwarp_min_opacity = 0;

@@ -121,7 +121,7 @@ void Viewer::show_error(const std::string& message) {
 void Viewer::open_volume(const std::string& path) {
     try {
         auto v = std::make_shared<Volume>(read_volume(path));
-        auto g = std::make_shared<const GradientField>(compute_gradients(*v));
+        auto g = std::make_shared<const GradientField>(compute_gradients(*v, gradient_filter()));
         TransferFunction tf = automatic_transfer_function(*v);
         const std::vector<IsovalueSuggestion> best = suggest_isovalues(*v, 1);
         isovalue_ = best.empty() ? 0.5 : best.front().density;  // iso, first-hit
@@ -144,11 +144,29 @@ void Viewer::set_tf(TransferFunction tf) {
     SceneOptions so;
     so.need_gradients = true;  // iso and first-hit shade; the gradients exist anyway
     so.gradients = gradients_;
+    so.gradient_filter = gradient_filter();
     scene_ = std::make_shared<const Scene>(prepare_scene(*volume_, tf, so));
     tf_ = std::move(tf);
     edited_tf_ = tf_;
     gl_renderer_.reset();  // its stacks belong to the old classification
     dirty_ = true;
+}
+
+GradientFilter Viewer::gradient_filter() const {
+    GradientFilter f = GradientFilter::Central;
+    (void)parse_gradient_filter(prefs_.gradient_filter, &f);  // checked when loaded or chosen
+    return f;
+}
+
+void Viewer::apply_gradient_filter() {
+    const GradientFilter f = gradient_filter();
+    if (!volume_ || (gradients_ && gradients_->filter == f)) return;
+    gradients_ = std::make_shared<const GradientField>(compute_gradients(*volume_, f));
+    histogram_2d_ = compute_histogram_2d(*volume_, *gradients_, 256, 256);
+    upload_histograms();
+    const TransferFunction edited = edited_tf_;  // unapplied edits stay in the editor
+    set_tf(tf_);
+    edited_tf_ = edited;
 }
 
 void Viewer::open_tf(const std::string& path) {

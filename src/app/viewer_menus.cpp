@@ -131,6 +131,13 @@ void Viewer::draw_windows() {
             prefs_.step = step;
             changed = true;
         }
+        ImGui::TextUnformatted("Gradients (shading, 2D transfer functions)");
+        int filter = prefs_.gradient_filter == "fourth-order" ? 1 : 0;
+        if (ImGui::Combo("gradient filter", &filter, "central differences\0fourth order\0")) {
+            prefs_.gradient_filter = filter == 1 ? "fourth-order" : "central";
+            apply_gradient_filter();
+            changed = true;
+        }
         ImGui::TextUnformatted("Shear-warp");
         float min_opacity = float(prefs_.shearwarp_min_opacity);
         if (ImGui::SliderFloat("min voxel opacity (0 = exact)", &min_opacity, 0.0f, 0.2f, "%.3f")) {

@@ -129,6 +129,13 @@ class ViewerScript {
                 v_.open_tf(a);
             } else if (cmd == "tf-save" && in >> a) {
                 v_.save_tf(a);
+            } else if (cmd == "gradient-filter" && in >> a) {
+                GradientFilter f;
+                if (!parse_gradient_filter(a, &f))
+                    return fail("gradient-filter: expected one of " +
+                                std::string(gradient_filter_names()) + ", got '" + a + "'");
+                v_.prefs_.gradient_filter = a;
+                v_.apply_gradient_filter();
             } else if (cmd == "renderer" && in >> a) {
                 v_.set_renderer(a);
             } else if (cmd == "brightness" && in >> a) {

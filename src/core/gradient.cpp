@@ -5,7 +5,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <mutex>
+#include <type_traits>
 
 #include "core/progress.h"
 
@@ -13,55 +15,118 @@ namespace vvis {
 
 namespace {
 
-// The derivative along one axis as w1 (f(i1) - f(i0)) + w2 (f(i2) - f(i0)) (weights
-// include 1/spacing; differences first, so a constant field gives exactly 0): central differences
-// inside; at the borders the second-order one-sided formula (-3 f0 + 4 f1 - f2) / 2h, exact for
-// parabolas like the central one, so the border normals are as accurate as the interior ones; first
-// order on an axis of two voxels, 0 on an axis of one.
+// The derivative along one axis as a sum of w (f(a) - f(b)) over at most four pairs, a and b
+// relative to the voxel (weights include 1/spacing; differences first, so a constant field
+// gives exactly 0). Central: one pair inside; at the borders the second-order one-sided
+// formula (-3 f0 + 4 f1 - f2) / 2h as 2 (f1 - f0) / h - (f2 - f0) / 2h, exact for parabolas
+// like the central one, so the border normals are as accurate as the interior ones; first
+// order on an axis of two voxels, 0 on an axis of one. Fourth order (gradient.h): the
+// five-point formulas, written as differences the same way.
 struct Stencil {
-    int64_t i0 = 0, i1 = 0, i2 = 0;
-    double w1 = 0, w2 = 0;
+    struct Pair {
+        int64_t a = 0, b = 0;
+        double w = 0;
+    };
+    Pair pair[4];
+    int count = 0;
 };
 
-inline Stencil stencil(int64_t i, int64_t n, double spacing) {
-    const double h = spacing;
+// Pairs at absolute positions t along the axis, stored relative to i.
+Stencil make_stencil(int64_t i, std::initializer_list<Stencil::Pair> pairs) {
+    Stencil st;
+    for (const Stencil::Pair& p : pairs) st.pair[st.count++] = {p.a - i, p.b - i, p.w};
+    return st;
+}
+
+Stencil central_stencil(int64_t i, int64_t n, double h) {
     if (n == 1) return {};
-    if (n == 2) return {0, 1, 0, 1 / h, 0};
-    if (i == 0) return {0, 1, 2, 2 / h, -0.5 / h};
-    if (i == n - 1) return {n - 1, n - 2, n - 3, -2 / h, 0.5 / h};
-    return {i - 1, i + 1, i - 1, 0.5 / h, 0};
+    if (n == 2) return make_stencil(i, {{1, 0, 1 / h}});
+    if (i == 0) return make_stencil(i, {{1, 0, 2 / h}, {2, 0, -0.5 / h}});
+    if (i == n - 1) return make_stencil(i, {{n - 2, n - 1, -2 / h}, {n - 3, n - 1, 0.5 / h}});
+    return make_stencil(i, {{i + 1, i - 1, 0.5 / h}});
+}
+
+Stencil fourth_order_stencil(int64_t i, int64_t n, double h) {
+    if (n < 5) return central_stencil(i, n, h);
+    const double u = 1 / (12 * h);
+    // On the border: -25 f0 + 48 f1 - 36 f2 + 16 f3 - 3 f4 (the weights of f1..f4 sum to 25).
+    if (i == 0)
+        return make_stencil(i, {{1, 0, 48 * u}, {2, 0, -36 * u}, {3, 0, 16 * u}, {4, 0, -3 * u}});
+    if (i == n - 1)
+        return make_stencil(i, {{n - 2, n - 1, -48 * u},
+                                {n - 3, n - 1, 36 * u},
+                                {n - 4, n - 1, -16 * u},
+                                {n - 5, n - 1, 3 * u}});
+    // One voxel in: -3 f0 - 10 f1 + 18 f2 - 6 f3 + f4 (the others' weights sum to 10).
+    if (i == 1) return make_stencil(i, {{0, 1, -3 * u}, {2, 1, 18 * u}, {3, 1, -6 * u}, {4, 1, u}});
+    if (i == n - 2)
+        return make_stencil(i, {{n - 1, n - 2, 3 * u},
+                                {n - 3, n - 2, -18 * u},
+                                {n - 4, n - 2, 6 * u},
+                                {n - 5, n - 2, -u}});
+    return make_stencil(i, {{i + 1, i - 1, 8 * u}, {i + 2, i - 2, -u}});
+}
+
+Stencil stencil(GradientFilter f, int64_t i, int64_t n, double h) {
+    return f == GradientFilter::FourthOrder ? fourth_order_stencil(i, n, h)
+                                            : central_stencil(i, n, h);
+}
+
+// The voxels whose stencil along an axis of n is the interior one: [lo, n - lo).
+int64_t interior_start(GradientFilter f, int64_t n) {
+    return f == GradientFilter::FourthOrder && n >= 5 ? 2 : 1;
+}
+
+// The sum in pair order from 0 (N = st.count when known, else -1), f at offsets along the
+// axis scaled by stride.
+template <int N, class F>
+double apply(const Stencil& st, int64_t stride, F f) {
+    const auto term = [&](int p) {
+        return st.pair[p].w * (f(st.pair[p].a * stride) - f(st.pair[p].b * stride));
+    };
+    if constexpr (N == 1) return 0.0 + term(0);
+    if constexpr (N == 2) return 0.0 + term(0) + term(1);
+    double g = 0;
+    for (int p = 0; p < st.count; ++p) g += term(p);
+    return g;
 }
 
 template <class T>
-float gradient_slab(const T* voxels, const Volume& vol, int64_t k0, int64_t k1,
-                    GradientField& out) {
+float gradient_slab(const T* voxels, const Volume& vol, GradientFilter filter, int64_t k0,
+                    int64_t k1, GradientField& out) {
     const Dims& n = vol.dims();
     const Spacing& s = vol.spacing();
     const double scale = vol.density_scale(), offset = vol.density_offset();
-    const auto density = [&](int64_t i, int64_t j, int64_t k) {
-        return density_of(voxels[vol.index(i, j, k)], scale, offset);
-    };
+    const int64_t sy_stride = n.x, sz_stride = n.x * n.y;
+    // The stencils along x, one per column, made once; the interior ones are all alike.
+    std::vector<Stencil> sxs(size_t(n.x));
+    for (int64_t i = 0; i < n.x; ++i) sxs[size_t(i)] = stencil(filter, i, n.x, s.x);
+    const int64_t lo = std::min(interior_start(filter, n.x), n.x), hi = std::max(lo, n.x - lo);
+    const Stencil inner = n.x > 2 ? sxs[size_t(lo)] : Stencil{};
     float slab_max = 0;
     for (int64_t k = k0; k < k1; ++k) {
-        const Stencil sz = stencil(k, n.z, s.z);
+        const Stencil sz = stencil(filter, k, n.z, s.z);
         for (int64_t j = 0; j < n.y; ++j) {
-            const Stencil sy = stencil(j, n.y, s.y);
+            const Stencil sy = stencil(filter, j, n.y, s.y);
             const size_t row = vol.index(0, j, k);
-            for (int64_t i = 0; i < n.x; ++i) {
-                const Stencil sx = stencil(i, n.x, s.x);
-                const double fx = density(sx.i0, j, k), fy = density(i, sy.i0, k),
-                             fz = density(i, j, sz.i0);
-                const double gx = sx.w1 * (density(sx.i1, j, k) - fx) +
-                                  (sx.w2 != 0 ? sx.w2 * (density(sx.i2, j, k) - fx) : 0.0);
-                const double gy = sy.w1 * (density(i, sy.i1, k) - fy) +
-                                  (sy.w2 != 0 ? sy.w2 * (density(i, sy.i2, k) - fy) : 0.0);
-                const double gz = sz.w1 * (density(i, j, sz.i1) - fz) +
-                                  (sz.w2 != 0 ? sz.w2 * (density(i, j, sz.i2) - fz) : 0.0);
+            const auto voxel = [&](int64_t i, const Stencil& sx, auto count) {
+                const T* v = voxels + row + size_t(i);
+                const auto f = [&](int64_t at) { return density_of(v[at], scale, offset); };
+                const double gx = apply<decltype(count)::value>(sx, 1, f);
+                const double gy = apply<-1>(sy, sy_stride, f);
+                const double gz = apply<-1>(sz, sz_stride, f);
                 const float len = float(std::sqrt(gx * gx + gy * gy + gz * gz));
                 out.gradient[row + size_t(i)] = {float(gx), float(gy), float(gz)};
                 out.length[row + size_t(i)] = len;
                 slab_max = std::max(slab_max, len);
-            }
+            };
+            const auto any = std::integral_constant<int, -1>();
+            for (int64_t i = 0; i < lo; ++i) voxel(i, sxs[size_t(i)], any);
+            if (inner.count == 1)
+                for (int64_t i = lo; i < hi; ++i) voxel(i, inner, std::integral_constant<int, 1>());
+            else
+                for (int64_t i = lo; i < hi; ++i) voxel(i, inner, std::integral_constant<int, 2>());
+            for (int64_t i = hi; i < n.x; ++i) voxel(i, sxs[size_t(i)], any);
         }
     }
     return slab_max;
@@ -69,8 +134,29 @@ float gradient_slab(const T* voxels, const Volume& vol, int64_t k0, int64_t k1,
 
 }  // namespace
 
-GradientField compute_gradients(const Volume& vol) {
+const char* gradient_filter_name(GradientFilter f) {
+    return f == GradientFilter::FourthOrder ? "fourth-order" : "central";
+}
+
+bool parse_gradient_filter(const std::string& name, GradientFilter* out) {
+    if (name == "central") {
+        *out = GradientFilter::Central;
+        return true;
+    }
+    if (name == "fourth-order") {
+        *out = GradientFilter::FourthOrder;
+        return true;
+    }
+    return false;
+}
+
+const char* gradient_filter_names() {
+    return "central, fourth-order";
+}
+
+GradientField compute_gradients(const Volume& vol, GradientFilter filter) {
     GradientField field;
+    field.filter = filter;
     if (vol.empty()) return field;
     const Dims n = vol.dims();
     field.dims = n;
@@ -81,14 +167,14 @@ GradientField compute_gradients(const Volume& vol) {
     std::mutex max_mutex;
     float max_length = 0;
     visit_voxels(vol, [&](const auto* voxels) {
-        tbb::parallel_for(tbb::blocked_range<int64_t>(0, n.z, 1),
-                          [&](const tbb::blocked_range<int64_t>& r) {
-                              const float m = gradient_slab(voxels, vol, r.begin(), r.end(), field);
-                              progress.advance(n.x * n.y * int64_t(r.size()));
-                              // max is order independent: the result is thread-count free.
-                              std::lock_guard<std::mutex> lock(max_mutex);
-                              max_length = std::max(max_length, m);
-                          });
+        tbb::parallel_for(
+            tbb::blocked_range<int64_t>(0, n.z, 1), [&](const tbb::blocked_range<int64_t>& r) {
+                const float m = gradient_slab(voxels, vol, filter, r.begin(), r.end(), field);
+                progress.advance(n.x * n.y * int64_t(r.size()));
+                // max is order independent: the result is thread-count free.
+                std::lock_guard<std::mutex> lock(max_mutex);
+                max_length = std::max(max_length, m);
+            });
     });
     progress.finish();
     field.max_length = max_length;

@@ -1,8 +1,20 @@
 // Gradient of density per voxel (DESIGN.md section 3, "Gradient length").
 //
-// Central differences in physical units, (d[i+1] - d[i-1]) / (2 sx); at the borders the
-// second-order one-sided difference (-3 d[0] + 4 d[1] - d[2]) / (2 sx) (mirrored at the far
-// border), first order on an axis of two voxels, and 0 along an axis with a single voxel. Density
+// GradientFilter::Central (the default): central differences in physical units,
+// (d[i+1] - d[i-1]) / (2 sx); at the borders the second-order one-sided difference
+// (-3 d[0] + 4 d[1] - d[2]) / (2 sx) (mirrored at the far border), first order on an axis of
+// two voxels, and 0 along an axis with a single voxel.
+// GradientFilter::FourthOrder: the five-point finite differences, exact for polynomials of
+// degree 4 (Fornberg, "Generation of finite difference formulas on arbitrarily spaced grids",
+// Math. Comp. 51, 1988, table 3): (8 (d[i+1] - d[i-1]) - (d[i+2] - d[i-2])) / (12 sx) inside,
+// (-3 d[0] - 10 d[1] + 18 d[2] - 6 d[3] + d[4]) / (12 sx) one voxel from a border and
+// (-25 d[0] + 48 d[1] - 36 d[2] + 16 d[3] - 3 d[4]) / (12 sx) on it (mirrored at the far
+// border); an axis of fewer than five voxels falls back to the central stencils. Central
+// differences pass a wave of k voxels per period with gain sin(w)/w, w = 2 pi / k (0.86 at
+// 6.75 voxels, Marschner-Lobb's finest period on a 128^3 grid); the five-point formula
+// (8 sin w - sin 2w) / (6 w) (0.98), and its one-sided border stencil errs 13 % where the
+// three-point one errs 27 %. The price: a wider stencil, and noise near half the Nyquist
+// frequency amplified up to 1.37x (central: at most 1x). Density
 // is the volume's density map (stored * density_scale + density_offset clamped to [0, 1]); NaN
 // voxels count as density 0, so no NaN reaches the gradients. The differences are taken in
 // double and stored as float. Computed in parallel over z-slabs; every voxel is computed on
@@ -10,6 +22,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "core/memory.h"
@@ -22,8 +35,18 @@ struct float3 {
     float x = 0, y = 0, z = 0;
 };
 
+enum class GradientFilter { Central, FourthOrder };
+
+// "central", "fourth-order".
+const char* gradient_filter_name(GradientFilter f);
+// The filter of that name; false for any other name.
+bool parse_gradient_filter(const std::string& name, GradientFilter* out);
+// The valid names, comma separated, for messages.
+const char* gradient_filter_names();
+
 struct GradientField {
     Dims dims;
+    GradientFilter filter = GradientFilter::Central;
     LargeVector<float3> gradient;  // ∇density in 1/(world unit), voxel order as the Volume
     LargeVector<float> length;     // |∇density|
     float max_length = 0;          // largest |∇density| (0 for a constant volume)
@@ -40,7 +63,7 @@ struct GradientField {
     }
 };
 
-GradientField compute_gradients(const Volume& vol);
+GradientField compute_gradients(const Volume& vol, GradientFilter filter = GradientFilter::Central);
 
 // The density map applied to one stored value, exactly as Volume::density: the same double
 // arithmetic, clamped to [0, 1], NaN -> 0. Shared by the derived fields (gradients, bricks,

@@ -94,10 +94,12 @@ Scene prepare_scene(const Volume& volume, TransferFunction tf, const SceneOption
     auto classification = std::make_shared<Classification>(std::move(tf), s.x, bits);
     if (options.need_gradients || classification->needs_gradients()) {
         const GradientField* given = options.gradients.get();
-        if (given && given->dims.x == d.x && given->dims.y == d.y && given->dims.z == d.z)
+        if (given && given->dims.x == d.x && given->dims.y == d.y && given->dims.z == d.z &&
+            given->filter == options.gradient_filter)
             scene.gradients = options.gradients;  // a new TF never recomputes gradients
         else
-            scene.gradients = std::make_shared<GradientField>(compute_gradients(volume));
+            scene.gradients =
+                std::make_shared<GradientField>(compute_gradients(volume, options.gradient_filter));
     }
     scene.bricks = std::make_shared<BrickGrid>(
         build_bricks(volume, scene.gradients.get(), options.brick_size));

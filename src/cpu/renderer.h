@@ -149,8 +149,11 @@ struct SceneOptions {
     bool need_gradients = false;  // force gradients (iso shading, first-hit normals)
     int brick_size = 8;
     // The volume's gradients from an earlier scene, reused when gradients are needed (the
-    // viewer changes the TF without recomputing them). Must belong to the same volume.
+    // viewer changes the TF without recomputing them). Must belong to the same volume; used
+    // only when made with gradient_filter.
     std::shared_ptr<const GradientField> gradients;
+    // How the voxel gradients are estimated (core/gradient.h), when they are needed.
+    GradientFilter gradient_filter = GradientFilter::Central;
 };
 
 // Builds the scene's derived fields for a transfer function: gradients only when the TF

@@ -136,6 +136,27 @@ TEST(Viewer, ACorruptPreferencesFileGivesAWarningNotAFailure) {
     EXPECT_NE(r.output.find("corrupt.conf"), std::string::npos) << r.output;
 }
 
+TEST(Viewer, GradientFilterPreferenceRecomputesTheGradients) {
+    if (!have_display()) GTEST_SKIP() << "no DISPLAY (scripts/test runs this under xvfb-run)";
+    TempDir dir;
+    const auto f = [&](const std::string& n) { return dir.file(n); };
+    const RunResult r = run_script(
+        dir, "renderer raycast-1\nwait\nscreenshot " + f("central.png") +
+                 "\ngradient-filter fourth-order\nwait\nscreenshot " + f("fourth.png") +
+                 "\ngradient-filter central\nwait\nscreenshot " + f("back.png") + "\nquit\n");
+    ASSERT_EQ(r.status, 0) << r.output;
+    const Image central = read_image(f("central.png")), fourth = read_image(f("fourth.png"));
+    EXPECT_GT(alpha_sum(central), 500) << "the head must show";
+    // The automatic TF is lit: other normals, another image, but the same head.
+    const double changed = psnr(central, fourth);
+    EXPECT_LT(changed, 60) << "the shading follows the new gradients";
+    EXPECT_GT(changed, 25);
+    EXPECT_GT(psnr(central, read_image(f("back.png"))), 60) << "central again: the same image";
+    const RunResult bad = run_script(dir, "gradient-filter sobel\nquit\n");
+    EXPECT_NE(bad.status, 0);
+    EXPECT_NE(bad.output.find("fourth-order"), std::string::npos) << bad.output;
+}
+
 TEST(Preferences, RoundTripAndDefaultsForBadLines) {
     TempDir dir;
     app::Preferences p;
@@ -149,6 +170,7 @@ TEST(Preferences, RoundTripAndDefaultsForBadLines) {
     p.renderer = "shearwarp";
     p.shearwarp_min_opacity = 0.05;
     p.shearwarp_intermediate_scale = 2;
+    p.gradient_filter = "fourth-order";
     app::save_preferences(p, dir.file("p.conf"));
     std::vector<std::string> warnings;
     const app::Preferences back = app::load_preferences(dir.file("p.conf"), &warnings);
@@ -158,10 +180,12 @@ TEST(Preferences, RoundTripAndDefaultsForBadLines) {
 
     write_text(dir.file("bad.conf"),
                "brightness = 999\nstep = nan\nnonsense\nfoo = 1\nslices_exponent = 5\n"
-               "shearwarp_min_opacity = 2\nshearwarp_intermediate_scale = 9\n");
+               "shearwarp_min_opacity = 2\nshearwarp_intermediate_scale = 9\n"
+               "gradient_filter = sobel\n");
     warnings.clear();
     const app::Preferences bad = app::load_preferences(dir.file("bad.conf"), &warnings);
-    EXPECT_EQ(warnings.size(), 6u);
+    EXPECT_EQ(warnings.size(), 7u);
+    EXPECT_EQ(bad.gradient_filter, "central");
     EXPECT_EQ(bad.shearwarp_min_opacity, 0.0);
     EXPECT_EQ(bad.shearwarp_intermediate_scale, 1);
     EXPECT_EQ(bad.brightness, 128);
