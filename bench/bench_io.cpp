@@ -100,17 +100,22 @@ int main(int argc, char** argv) {
         if (csv)
             std::fprintf(csv, "read %s,all,%.3f,%.1f,%.1f\n", k.name, ms, mb / (ms / 1000), mb);
     }
-    for (int threads : {1, 2}) {
-        std::fprintf(stderr, "bench_io: gradients on %d thread(s)\n", threads);
-        tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
-        const double ms = median_ms(runs, [&] {
-            const vvis::GradientField g = vvis::compute_gradients(vol);
-            if (g.length.size() != size_t(vol.voxel_count())) std::abort();
-        });
-        std::printf("| gradients | %d | %.1f | %.0f |\n", threads, ms, mb / (ms / 1000));
-        if (csv)
-            std::fprintf(csv, "gradients,%d,%.3f,%.1f,%.1f\n", threads, ms, mb / (ms / 1000), mb);
-    }
+    for (vvis::GradientFilter filter :
+         {vvis::GradientFilter::Central, vvis::GradientFilter::FourthOrder})
+        for (int threads : {1, 2}) {
+            const std::string what = std::string("gradients ") + vvis::gradient_filter_name(filter);
+            std::fprintf(stderr, "bench_io: %s on %d thread(s)\n", what.c_str(), threads);
+            tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
+                                      size_t(threads));
+            const double ms = median_ms(runs, [&] {
+                const vvis::GradientField g = vvis::compute_gradients(vol, filter);
+                if (g.length.size() != size_t(vol.voxel_count())) std::abort();
+            });
+            std::printf("| %s | %d | %.1f | %.0f |\n", what.c_str(), threads, ms, mb / (ms / 1000));
+            if (csv)
+                std::fprintf(csv, "%s,%d,%.3f,%.1f,%.1f\n", what.c_str(), threads, ms,
+                             mb / (ms / 1000), mb);
+        }
     if (csv) std::fclose(csv);
     if (own_dir) {
         const std::string cmd = "rm -rf '" + dir + "'";
