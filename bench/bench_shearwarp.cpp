@@ -28,7 +28,8 @@
 // renders (PSNR "-": for profiling and quick timings), --no-volpack the peer. --grid-limit
 // also renders, for the analytic cases' first view, the exact `reference` on the grid and
 // raycast-1 with cubic reconstruction at step 1/4, against the analytic reference: how close
-// to the signal any renderer that samples this grid gets (the bound behind target 1).
+// to the signal a renderer that samples this grid and these gradients gets (with
+// --gradient fourth-order the gradients limit it less: see bench/results/shearwarp-512.md).
 // --minima ROUNDS prints instead, per case x interp x scale x threads, the composite and warp
 // times as the mean over the views of each view's fastest of ROUNDS frames (for A/B runs of
 // two builds on a shared machine; with --no-reference it renders nothing else).
@@ -575,7 +576,9 @@ int main(int argc, char** argv) {
                               "%s: target 1 asks %.2f dB; the best of the grid-limit renders "
                               "reaches %.2f dB (%+.2f dB over VolPack)%s",
                               c.name.c_str(), vp->psnr + 6, best, best - vp->psnr,
-                              best < vp->psnr + 6 ? ": beyond what this grid allows" : "");
+                              best < vp->psnr + 6
+                                  ? ": beyond what this grid allows with these gradients"
+                                  : "");
                 notes.push_back(buf);
             }
             const Row* fast = nullptr;
