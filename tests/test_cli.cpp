@@ -146,6 +146,17 @@ TEST(Cli, HistogramWritesPngAndCsv) {
     }
     EXPECT_EQ(rows, 256);
     EXPECT_EQ(total, 128LL * 128 * 84);
+    // --gradient: the 2D histogram's gradient axis from the five-point differences.
+    const auto two_d = [&](const std::string& extra, const std::string& out) {
+        return run_vvis("histogram --2d " + vol + " -o " + quoted(dir.file(out)) + extra);
+    };
+    ASSERT_EQ(two_d("", "c.csv").status, 0);
+    const test::RunResult four = two_d(" --gradient fourth-order", "f.csv");
+    ASSERT_EQ(four.status, 0) << four.output;
+    EXPECT_NE(test::read_binary(dir.file("c.csv")), test::read_binary(dir.file("f.csv")));
+    const test::RunResult bad = two_d(" --gradient sobel", "b.csv");
+    EXPECT_EQ(bad.status, 2);
+    EXPECT_NE(bad.output.find("fourth-order"), std::string::npos) << bad.output;
 }
 
 // Each bad input: exit status 2, and the message names the file and the field.

@@ -23,11 +23,14 @@ void add_histogram_command(CLI::App& app) {
     auto two_d = std::make_shared<bool>(false);
     auto linear = std::make_shared<bool>(false);
     auto bins = std::make_shared<int>(256);
+    auto gradient = std::make_shared<std::string>("central");
     cmd->add_option("FILE", *files, "volume file")->required();
     cmd->add_option("-o,--output", *out, "output .png (picture) or .csv (numbers)")->required();
     cmd->add_option("--csv", *csv, "also write the numbers to this .csv file");
     cmd->add_flag("--2d", *two_d, "density against sqrt(gradient length / maximum)");
     cmd->add_flag("--linear", *linear, "1D picture: bar height linear in the count (default log)");
+    cmd->add_option("--gradient", *gradient,
+                    "--2d: voxel gradient estimate, central (default) or fourth-order");
     cmd->add_option("--bins", *bins, "bins per axis (default 256)")->check(CLI::Range(2, 4096));
     add_input_options(*cmd, *input);
     cmd->callback([=]() {
@@ -39,9 +42,10 @@ void add_histogram_command(CLI::App& app) {
         const char out_kind = kind(*out);
         if (!csv->empty() && kind(*csv) != 'c')
             throw InputError(*csv, "--csv", "needs a .csv file name");
+        const GradientFilter filter = parse_gradient_option(*gradient);
         const Volume v = read_volume(*files, to_read_options(*input));
         if (*two_d) {
-            const GradientField g = compute_gradients(v);
+            const GradientField g = compute_gradients(v, filter);
             const Histogram2D h = compute_histogram_2d(v, g, *bins, *bins);
             if (out_kind == 'p')
                 write_histogram_2d_png(h, *out);

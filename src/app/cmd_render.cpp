@@ -156,11 +156,7 @@ void run(const RenderOptions& o) {
     s.shearwarp.min_opacity = o.min_opacity;
     s.shearwarp.intermediate_scale = o.intermediate_scale;
     s.validate();
-    GradientFilter gradient_filter = GradientFilter::Central;
-    if (!parse_gradient_filter(o.gradient, &gradient_filter))
-        throw InputError("command line", "--gradient",
-                         std::string("must be one of ") + gradient_filter_names() + ", got '" +
-                             o.gradient + "'");
+    const GradientFilter gradient_filter = parse_gradient_option(o.gradient);
     if (o.renderer != "shearwarp" && (o.min_opacity != 0 || o.intermediate_scale != 1))
         std::fprintf(stderr,
                      "vvis: --min-opacity and --intermediate-scale are shearwarp settings; "

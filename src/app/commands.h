@@ -43,5 +43,7 @@ std::unique_ptr<Renderer> create_renderer_for_backend(const std::string& name,
 
 // Parses an image size "WxH" with 1 <= W, H <= 16384; throws InputError naming `field`.
 void parse_image_size(const std::string& text, const std::string& field, int* width, int* height);
+// --gradient NAME (core/gradient.h); an InputError listing the filters for any other name.
+GradientFilter parse_gradient_option(const std::string& name);
 
 }  // namespace vvis::app

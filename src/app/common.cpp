@@ -44,6 +44,15 @@ void parse_image_size(const std::string& text, const std::string& field, int* wi
                          "needs WxH with 1 <= W, H <= 16384, got '" + text + "'");
 }
 
+GradientFilter parse_gradient_option(const std::string& name) {
+    GradientFilter f = GradientFilter::Central;
+    if (!parse_gradient_filter(name, &f))
+        throw InputError(
+            "command line", "--gradient",
+            std::string("must be one of ") + gradient_filter_names() + ", got '" + name + "'");
+    return f;
+}
+
 std::string human_bytes(double bytes) {
     const char* units[] = {"B", "KiB", "MiB", "GiB", "TiB"};
     int u = 0;
