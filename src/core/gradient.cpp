@@ -49,14 +49,12 @@ Stencil central_stencil(int64_t i, int64_t n, double h) {
 Stencil fourth_order_stencil(int64_t i, int64_t n, double h) {
     if (n < 5) return central_stencil(i, n, h);
     const double u = 1 / (12 * h);
-    // On the border: -25 f0 + 48 f1 - 36 f2 + 16 f3 - 3 f4 (the weights of f1..f4 sum to 25).
-    if (i == 0)
-        return make_stencil(i, {{1, 0, 48 * u}, {2, 0, -36 * u}, {3, 0, 16 * u}, {4, 0, -3 * u}});
+    // On the border the third-order four-point formula -11 f0 + 18 f1 - 9 f2 + 2 f3 (the
+    // weights of f1..f3 sum to 11; gradient.h says why not the five-point one).
+    if (i == 0) return make_stencil(i, {{1, 0, 36 * u}, {2, 0, -18 * u}, {3, 0, 4 * u}});
     if (i == n - 1)
-        return make_stencil(i, {{n - 2, n - 1, -48 * u},
-                                {n - 3, n - 1, 36 * u},
-                                {n - 4, n - 1, -16 * u},
-                                {n - 5, n - 1, 3 * u}});
+        return make_stencil(
+            i, {{n - 2, n - 1, -36 * u}, {n - 3, n - 1, 18 * u}, {n - 4, n - 1, -4 * u}});
     // One voxel in: -3 f0 - 10 f1 + 18 f2 - 6 f3 + f4 (the others' weights sum to 10).
     if (i == 1) return make_stencil(i, {{0, 1, -3 * u}, {2, 1, 18 * u}, {3, 1, -6 * u}, {4, 1, u}});
     if (i == n - 2)
@@ -133,26 +131,6 @@ float gradient_slab(const T* voxels, const Volume& vol, GradientFilter filter, i
 }
 
 }  // namespace
-
-const char* gradient_filter_name(GradientFilter f) {
-    return f == GradientFilter::FourthOrder ? "fourth-order" : "central";
-}
-
-bool parse_gradient_filter(const std::string& name, GradientFilter* out) {
-    if (name == "central") {
-        *out = GradientFilter::Central;
-        return true;
-    }
-    if (name == "fourth-order") {
-        *out = GradientFilter::FourthOrder;
-        return true;
-    }
-    return false;
-}
-
-const char* gradient_filter_names() {
-    return "central, fourth-order";
-}
 
 GradientField compute_gradients(const Volume& vol, GradientFilter filter) {
     GradientField field;
