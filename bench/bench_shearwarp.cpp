@@ -36,7 +36,8 @@
 // --gradient FILTER estimates the voxel gradients of every case with that filter
 // (core/gradient.h; default central); vvis and the VolPack rows the targets use get the same
 // gradients (the same scene), and with fourth-order one more VolPack row shades with central
-// differences, vvis's default.
+// differences, vvis's default (the analytic cases only: the sample's reference is rendered
+// from the scene, with the scene's normals).
 #include <tbb/global_control.h>
 
 #include <algorithm>
@@ -257,8 +258,12 @@ int main(int argc, char** argv) {
         SceneOptions so;
         so.gradient_filter = gradient_filter;
         k.scene = prepare_scene(k.volume, tf, so);
-        if (gradient_filter != GradientFilter::Central && with_volpack)
+#ifdef VVIS_HAVE_VOLPACK
+        // Only against an analytic signal: the sample's grid reference has the scene's normals.
+        if (gradient_filter != GradientFilter::Central && with_volpack && minima == 0 &&
+            k.key != "sample")
             k.central_scene = prepare_scene(k.volume, tf);
+#endif
         if (!with_reference) continue;
         RenderSettings s;
         s.analytic = k.key == "sample" ? "" : k.key;
@@ -542,6 +547,9 @@ int main(int argc, char** argv) {
                 }
                 if (c.central_scene.volume) {  // VolPack shading vvis's default gradients
                     bench::VolPackPeer central(c.central_scene, {});
+                    if (!central.warning().empty())
+                        notes.push_back(c.name +
+                                        ": VolPack, central gradients: " + central.warning());
                     release_cached_blocks();
                     const double cold = central.classify();
                     measure(central, {3, 0.0}, cold, central.classify(), ", central gradients");

@@ -161,8 +161,17 @@ GradientFilter Viewer::gradient_filter() const {
 void Viewer::apply_gradient_filter() {
     const GradientFilter f = gradient_filter();
     if (!volume_ || (gradients_ && gradients_->filter == f)) return;
-    gradients_ = std::make_shared<const GradientField>(compute_gradients(*volume_, f));
-    histogram_2d_ = compute_histogram_2d(*volume_, *gradients_, 256, 256);
+    try {
+        auto g = std::make_shared<const GradientField>(compute_gradients(*volume_, f));
+        Histogram2D h = compute_histogram_2d(*volume_, *g, 256, 256);
+        gradients_ = std::move(g);
+        histogram_2d_ = std::move(h);
+    } catch (const std::exception& e) {
+        // Out of memory on a big volume: the old gradients and their filter stay.
+        if (gradients_) prefs_.gradient_filter = gradient_filter_name(gradients_->filter);
+        show_error(e.what());
+        return;
+    }
     upload_histograms();
     const TransferFunction edited = edited_tf_;  // unapplied edits stay in the editor
     set_tf(tf_);

@@ -1,6 +1,7 @@
 // vvis view --script FILE: drives the viewer with the same actions the mouse, keys and
 // menus call, one command per line, for tests and the README's screenshots:
 //   open PATH | tf-open PATH | tf-save PATH | renderer NAME | brightness N|+N|-N
+//   gradient-filter central|fourth-order  (the preference; recomputes the gradients)
 //   drag left|right X0 Y0 X1 Y1 [STEPS]   (window pixels; preview while held)
 //   wheel DY | key plus|minus|t|r | resize W H | tf-editor show|hide
 //   tf-element X0 Y0 X1 Y1                (sqrt-gradient, density in [0, 1])

@@ -7,7 +7,7 @@
 //  - linear: trilinear;
 //  - cubic: separable Keys cubic convolution (a = -0.75; Keys 1981) over 4^3 voxels,
 //    clamped at the borders, result clamped to [0, 1].
-// Gradients: the precomputed voxel gradients (central differences, core/gradient.h),
+// Gradients: the precomputed voxel gradients (central or fourth-order, core/gradient.h),
 // interpolated the same way (trilinear for linear and cubic, nearest for nearest); the
 // gradient length is the length of the interpolated vector.
 #pragma once
