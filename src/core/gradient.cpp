@@ -21,7 +21,7 @@ namespace {
 // formula (-3 f0 + 4 f1 - f2) / 2h as 2 (f1 - f0) / h - (f2 - f0) / 2h, exact for parabolas
 // like the central one, so the border normals are as accurate as the interior ones; first
 // order on an axis of two voxels, 0 on an axis of one. Fourth order (gradient.h): the
-// five-point formulas, written as differences the same way.
+// five-point formulas, four-point on the faces, written as differences the same way.
 struct Stencil {
     struct Pair {
         int64_t a = 0, b = 0;
