@@ -5,6 +5,7 @@
 //                         [--cases ml,sphere,sample] [--interp linear,nearest]
 //                         [--scales 1,2,3] [--threads 1,2] [--no-reference] [--no-volpack]
 //                         [--grid-limit] [--minima ROUNDS] [--gradient central|fourth-order]
+//                         [--psnr-views P]
 //
 // Cases: Marschner-Lobb 128^3 and the 256^3 test sphere (uint8) with the ML ramp TF of
 // bench_render (lit, headlight), PSNR against `reference --analytic ml|sphere`; the bundled
@@ -38,6 +39,8 @@
 // gradients (the same scene), and with fourth-order one more VolPack row shades with central
 // differences, vvis's default (the analytic cases only: the sample's reference is rendered
 // from the scene, with the scene's normals).
+// --psnr-views P: the PSNR column is the mean over the first P views (default 1: the first
+// view only), each against its own reference render; the grid limit stays the first view's.
 #include <tbb/global_control.h>
 
 #include <algorithm>
@@ -45,6 +48,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -151,6 +155,7 @@ int main(int argc, char** argv) {
     bool with_reference = true, with_volpack = true, grid_limit = false, lists_ok = true;
     int minima = 0;  // --minima ROUNDS
     GradientFilter gradient_filter = GradientFilter::Central;
+    int psnr_views = 1;
     const auto int_list = [&](const char* text) {
         std::vector<int> out;
         for (const std::string& item : bench::split_list(text)) {
@@ -185,6 +190,9 @@ int main(int argc, char** argv) {
             with_volpack = false;
         } else if (a == "--grid-limit") {
             grid_limit = true;
+        } else if (i + 1 < argc && a == "--psnr-views") {
+            psnr_views = std::atoi(argv[++i]);
+            lists_ok = lists_ok && psnr_views > 0;
         } else if (i + 1 < argc && a == "--gradient") {
             lists_ok = lists_ok && parse_gradient_filter(argv[++i], &gradient_filter);
         } else if (i + 1 < argc && a == "--minima") {
@@ -203,7 +211,7 @@ int main(int argc, char** argv) {
         std::fprintf(stderr,
                      "  [--cases ml,sphere,sample] [--interp linear,nearest] [--scales 1,2,3]\n"
                      "  [--threads 1,2] [--no-reference] [--no-volpack] [--grid-limit]\n"
-                     "  [--minima ROUNDS] [--gradient central|fourth-order]\n");
+                     "  [--minima ROUNDS] [--gradient central|fourth-order] [--psnr-views P]\n");
         return 2;
     }
     if (grid_limit && !with_reference)
@@ -211,6 +219,7 @@ int main(int argc, char** argv) {
                      "bench_shearwarp: --grid-limit needs the reference: ignored with "
                      "--no-reference\n");
     const int size = opts.size, views = opts.views, runs = opts.runs;
+    psnr_views = std::min(psnr_views, views);
     const std::string& sample = opts.sample;
     const std::string& out = opts.out;
     if (!out.empty()) std::filesystem::create_directories(out);
@@ -227,8 +236,15 @@ int main(int argc, char** argv) {
         std::string key, name;
         Volume volume;
         Scene scene;
-        Scene central_scene;  // --gradient other than central: VolPack's extra row
-        Image reference;
+        Scene central_scene;            // --gradient other than central: VolPack's extra row
+        Image reference;                // the first view's
+        std::vector<Image> references;  // the first --psnr-views views'
+        // The mean PSNR over those views: first is view 0's image, view(k) renders view k.
+        double mean_psnr(const Image& first, const std::function<Image(int)>& view) const {
+            double sum = psnr(first, references[0]);
+            for (size_t k = 1; k < references.size(); ++k) sum += psnr(view(int(k)), references[k]);
+            return sum / double(references.size());
+        }
         double grid_psnr = 0, cubic_psnr = 0;  // --grid-limit
     };
     std::vector<Case> cases;
@@ -268,7 +284,10 @@ int main(int argc, char** argv) {
         RenderSettings s;
         s.analytic = k.key == "sample" ? "" : k.key;
         std::fprintf(stderr, "bench_shearwarp: reference for %s ...\n", k.name.c_str());
-        k.reference = create_renderer("reference")->render(k.scene, view_at(0), s, nullptr);
+        for (int v = 0; v < psnr_views; ++v)
+            k.references.push_back(
+                create_renderer("reference")->render(k.scene, view_at(v), s, nullptr));
+        k.reference = k.references[0];
         if (!out.empty()) write_image(k.reference, io::join_path(out, k.key + "-reference.png"));
         if (!grid_limit || s.analytic.empty()) continue;
         std::fprintf(stderr, "bench_shearwarp: grid limit for %s ...\n", k.name.c_str());
@@ -320,8 +339,11 @@ int main(int argc, char** argv) {
                     }
         return 0;
     }
-    std::printf("%dx%d, %d views at elevation 20, median of %d runs, %s gradients\n\n", size, size,
-                views, runs, gradient_filter_name(gradient_filter));
+    const std::string psnr_of =
+        psnr_views > 1 ? "the mean over the first " + std::to_string(psnr_views) + " views"
+                       : std::string("of the first view");
+    std::printf("%dx%d, %d views at elevation 20, median of %d runs, %s gradients, PSNR %s\n\n",
+                size, size, views, runs, gradient_filter_name(gradient_filter), psnr_of.c_str());
 #ifndef VVIS_HAVE_VOLPACK
     std::printf("VolPack was not found at configure time (volpack.h + libvolpack): vvis only.\n\n");
 #endif
@@ -412,7 +434,6 @@ int main(int argc, char** argv) {
                     for (int axis = 0; axis < 3; ++axis)
                         row.rebuild_all_ms += re.encoding(c.scene, axis, linear)->build_ms;
                 }
-                row.psnr = with_reference ? psnr(first, c.reference) : NAN;
                 if (!out.empty() && threads == 1 && cfg.scale == 1 && cfg.min_opacity == 0)
                     write_image(first,
                                 io::join_path(out, c.key + "-shearwarp-" + row.interp + ".png"));
@@ -449,6 +470,12 @@ int main(int argc, char** argv) {
                     row.processed = fraction / views;
                 }
                 row.frame_ms = median(per_run);
+                row.psnr = with_reference
+                               ? c.mean_psnr(first,
+                                             [&](int k) {
+                                                 return r.render(c.scene, view_at(k), s, nullptr);
+                                             })
+                               : NAN;
                 print_row(c.name, row);
                 if (cfg.scale == 1 && cfg.min_opacity == 0) {
                     const double n = double(runs) * views;
@@ -495,7 +522,12 @@ int main(int argc, char** argv) {
                     row.rebuild_ms = row.rebuild_all_ms = rebuild;
                     bench::VolPackFrame f;
                     const Image first = peer.render(view_at(0), cfg.channels, &f);
-                    row.psnr = with_reference ? psnr(first, c.reference) : NAN;
+                    row.psnr =
+                        with_reference
+                            ? c.mean_psnr(
+                                  first,
+                                  [&](int k) { return peer.render(view_at(k), cfg.channels, &f); })
+                            : NAN;
                     if (!out.empty())
                         write_image(
                             first,
