@@ -63,7 +63,7 @@ std::string preferences_to_text(const Preferences& p) {
       << "image_height = " << p.image_height << "\n"
       << "preview_size = " << p.preview_size << "\n"
       << "step = " << shortest(p.step) << "\n"
-      << "gradient_filter = " << p.gradient_filter << "\n"
+      << "gradient_filter = " << gradient_filter_name(p.gradient_filter) << "\n"
       << "shearwarp_min_opacity = " << shortest(p.shearwarp_min_opacity) << "\n"
       << "shearwarp_intermediate_scale = " << p.shearwarp_intermediate_scale << "\n"
       << "brightness = " << p.brightness << "\n"
@@ -117,11 +117,9 @@ Preferences load_preferences(const std::string& path, std::vector<std::string>* 
             ok = parse_int(value, 16, 4096, &p.preview_size);
         else if (key == "step")
             ok = parse_double(value, 1e-3, 100, &p.step);
-        else if (key == "gradient_filter") {
-            GradientFilter f;
-            ok = parse_gradient_filter(value, &f);
-            if (ok) p.gradient_filter = value;
-        } else if (key == "shearwarp_min_opacity")
+        else if (key == "gradient_filter")
+            ok = parse_gradient_filter(value, &p.gradient_filter);
+        else if (key == "shearwarp_min_opacity")
             ok = parse_double(value, 0, 1, &p.shearwarp_min_opacity);
         else if (key == "shearwarp_intermediate_scale")
             ok = parse_int(value, 1, 8, &p.shearwarp_intermediate_scale);

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "core/gradient.h"
+
 namespace vvis::app {
 
 struct Preferences {
@@ -17,8 +19,8 @@ struct Preferences {
     int image_width = 0, image_height = 0;
     int preview_size = 160;
     double step = 1.0;
-    // Voxel gradients (core/gradient.h): "central" or "fourth-order".
-    std::string gradient_filter = "central";
+    // Voxel gradients (core/gradient.h), saved by name ("central", "fourth-order").
+    GradientFilter gradient_filter = GradientFilter::Central;
     // Shear-warp (6.3; RenderSettings::shearwarp): VolPack's minimum voxel opacity (0 =
     // exact) and the intermediate image's pixels per voxel (1..8).
     double shearwarp_min_opacity = 0;

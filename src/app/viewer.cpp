@@ -121,7 +121,7 @@ void Viewer::show_error(const std::string& message) {
 void Viewer::open_volume(const std::string& path) {
     try {
         auto v = std::make_shared<Volume>(read_volume(path));
-        auto g = std::make_shared<const GradientField>(compute_gradients(*v, gradient_filter()));
+        auto g = std::make_shared<const GradientField>(compute_gradients(*v, prefs_.gradient_filter));
         TransferFunction tf = automatic_transfer_function(*v);
         const std::vector<IsovalueSuggestion> best = suggest_isovalues(*v, 1);
         isovalue_ = best.empty() ? 0.5 : best.front().density;  // iso, first-hit
@@ -144,7 +144,7 @@ void Viewer::set_tf(TransferFunction tf) {
     SceneOptions so;
     so.need_gradients = true;  // iso and first-hit shade; the gradients exist anyway
     so.gradients = gradients_;
-    so.gradient_filter = gradient_filter();
+    so.gradient_filter = prefs_.gradient_filter;
     scene_ = std::make_shared<const Scene>(prepare_scene(*volume_, tf, so));
     tf_ = std::move(tf);
     edited_tf_ = tf_;
@@ -152,14 +152,8 @@ void Viewer::set_tf(TransferFunction tf) {
     dirty_ = true;
 }
 
-GradientFilter Viewer::gradient_filter() const {
-    GradientFilter f = GradientFilter::Central;
-    (void)parse_gradient_filter(prefs_.gradient_filter, &f);  // checked when loaded or chosen
-    return f;
-}
-
 void Viewer::apply_gradient_filter() {
-    const GradientFilter f = gradient_filter();
+    const GradientFilter f = prefs_.gradient_filter;
     if (!volume_ || (gradients_ && gradients_->filter == f)) return;
     try {
         auto g = std::make_shared<const GradientField>(compute_gradients(*volume_, f));
@@ -168,7 +162,7 @@ void Viewer::apply_gradient_filter() {
         histogram_2d_ = std::move(h);
     } catch (const std::exception& e) {
         // Out of memory on a big volume: the old gradients and their filter stay.
-        if (gradients_) prefs_.gradient_filter = gradient_filter_name(gradients_->filter);
+        if (gradients_) prefs_.gradient_filter = gradients_->filter;
         show_error(e.what());
         return;
     }

@@ -38,7 +38,6 @@ class Viewer {
     // Recomputes the gradients (and the 2D histogram) when the preferences name another
     // filter than the current gradients', and re-classifies with them.
     void apply_gradient_filter();
-    GradientFilter gradient_filter() const;
     void set_renderer(const std::string& name);
     void set_brightness(int b);
     void mouse_button(int button, bool down, double x, double y);

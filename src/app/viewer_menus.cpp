@@ -132,9 +132,10 @@ void Viewer::draw_windows() {
             changed = true;
         }
         ImGui::TextUnformatted("Gradients (shading, 2D transfer functions)");
-        int filter = prefs_.gradient_filter == "fourth-order" ? 1 : 0;
+        int filter = prefs_.gradient_filter == GradientFilter::FourthOrder ? 1 : 0;
         if (ImGui::Combo("gradient filter", &filter, "central differences\0fourth order\0")) {
-            prefs_.gradient_filter = filter == 1 ? "fourth-order" : "central";
+            prefs_.gradient_filter =
+                filter == 1 ? GradientFilter::FourthOrder : GradientFilter::Central;
             apply_gradient_filter();
             changed = true;
         }

@@ -135,7 +135,7 @@ class ViewerScript {
                 if (!parse_gradient_filter(a, &f))
                     return fail("gradient-filter: expected one of " +
                                 std::string(gradient_filter_names()) + ", got '" + a + "'");
-                v_.prefs_.gradient_filter = a;
+                v_.prefs_.gradient_filter = f;
                 v_.apply_gradient_filter();
             } else if (cmd == "renderer" && in >> a) {
                 v_.set_renderer(a);

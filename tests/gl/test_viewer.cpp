@@ -170,12 +170,13 @@ TEST(Preferences, RoundTripAndDefaultsForBadLines) {
     p.renderer = "shearwarp";
     p.shearwarp_min_opacity = 0.05;
     p.shearwarp_intermediate_scale = 2;
-    p.gradient_filter = "fourth-order";
+    p.gradient_filter = GradientFilter::FourthOrder;
     app::save_preferences(p, dir.file("p.conf"));
     std::vector<std::string> warnings;
     const app::Preferences back = app::load_preferences(dir.file("p.conf"), &warnings);
     EXPECT_TRUE(warnings.empty());
     EXPECT_EQ(app::preferences_to_text(back), app::preferences_to_text(p));
+    EXPECT_EQ(back.gradient_filter, GradientFilter::FourthOrder);
     EXPECT_EQ(back.stack_bytes(), 4LL * 128 * 128 * 512);
 
     write_text(dir.file("bad.conf"),
@@ -185,7 +186,7 @@ TEST(Preferences, RoundTripAndDefaultsForBadLines) {
     warnings.clear();
     const app::Preferences bad = app::load_preferences(dir.file("bad.conf"), &warnings);
     EXPECT_EQ(warnings.size(), 7u);
-    EXPECT_EQ(bad.gradient_filter, "central");
+    EXPECT_EQ(bad.gradient_filter, GradientFilter::Central);
     EXPECT_EQ(bad.shearwarp_min_opacity, 0.0);
     EXPECT_EQ(bad.shearwarp_intermediate_scale, 1);
     EXPECT_EQ(bad.brightness, 128);
