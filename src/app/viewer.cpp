@@ -121,7 +121,8 @@ void Viewer::show_error(const std::string& message) {
 void Viewer::open_volume(const std::string& path) {
     try {
         auto v = std::make_shared<Volume>(read_volume(path));
-        auto g = std::make_shared<const GradientField>(compute_gradients(*v, prefs_.gradient_filter));
+        auto g =
+            std::make_shared<const GradientField>(compute_gradients(*v, prefs_.gradient_filter));
         TransferFunction tf = automatic_transfer_function(*v);
         const std::vector<IsovalueSuggestion> best = suggest_isovalues(*v, 1);
         isovalue_ = best.empty() ? 0.5 : best.front().density;  // iso, first-hit
