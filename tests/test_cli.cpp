@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -290,6 +291,11 @@ TEST(Cli, TfSuggestFindsBothBoundariesOfNestedSpheres) {
     EXPECT_EQ(run_vvis("tf show " + quoted(dir.file("auto.xml"))).status, 0);
 }
 
+std::string file_bytes(const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+}
+
 TEST(Cli, ConvertRefusesToOverwriteItsInput) {
     TempDir dir;
     ASSERT_EQ(
@@ -300,6 +306,17 @@ TEST(Cli, ConvertRefusesToOverwriteItsInput) {
         run_vvis("convert " + quoted(dir.file("n.nrrd")) + " -o " + quoted(dir.file("n.nrrd")));
     EXPECT_EQ(r.status, 2);
     EXPECT_NE(r.output.find("--output"), std::string::npos) << r.output;
+    // The same file under another name: a "./" path and a symbolic link.
+    const std::string before = file_bytes(dir.file("n.nrrd"));
+    const test::RunResult dot = run_vvis("convert " + quoted(dir.file("n.nrrd")) + " -o " +
+                                         quoted(dir.path() + "/./n.nrrd"));
+    EXPECT_EQ(dot.status, 2) << dot.output;
+    std::filesystem::create_symlink(dir.file("n.nrrd"), dir.file("link.nrrd"));
+    const test::RunResult link =
+        run_vvis("convert " + quoted(dir.file("n.nrrd")) + " -o " + quoted(dir.file("link.nrrd")));
+    EXPECT_EQ(link.status, 2) << link.output;
+    EXPECT_NE(link.output.find("is also an input"), std::string::npos) << link.output;
+    EXPECT_EQ(file_bytes(dir.file("n.nrrd")), before) << "the input stays as it was";
 }
 
 }  // namespace

@@ -35,6 +35,12 @@ Spacing parse_spacing(const std::string& text, const std::string& field);
 
 std::string human_bytes(double bytes);
 
+// An InputError naming `output` and `field` when output is one of the inputs, by name or as
+// the same file under another name (a link, "./a.nrrd" for "a.nrrd"): converting onto the
+// input would replace it.
+void check_output_is_not_an_input(const std::vector<std::string>& inputs, const std::string& output,
+                                  const std::string& field);
+
 // The renderer NAME from the registry for a --backend (cmd_render.cpp): "" = CPU renderers
 // on the CPU and GL renderers through EGL; a GL back end with a CPU renderer uploads and
 // draws its image. Unknown names and back ends are InputErrors listing the valid ones.

@@ -1,4 +1,6 @@
 #include <cstdio>
+#include <filesystem>
+#include <system_error>
 
 #include "app/commands.h"
 #include "core/error.h"
@@ -51,6 +53,17 @@ GradientFilter parse_gradient_option(const std::string& name) {
             "command line", "--gradient",
             std::string("must be one of ") + gradient_filter_names() + ", got '" + name + "'");
     return f;
+}
+
+void check_output_is_not_an_input(const std::vector<std::string>& inputs, const std::string& output,
+                                  const std::string& field) {
+    for (const std::string& in : inputs) {
+        std::error_code ec;
+        if (in == output || std::filesystem::equivalent(in, output, ec))
+            throw InputError(
+                output, field,
+                "is also an input (" + in + "); choose another name so the input stays");
+    }
 }
 
 std::string human_bytes(double bytes) {

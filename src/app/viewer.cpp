@@ -133,7 +133,7 @@ void Viewer::open_volume(const std::string& path) {
         upload_histograms();
         scene_.reset();
         set_tf(std::move(tf));
-        tf_path_.clear();
+        set_tf_path("");  // the automatic TF has no file
         error_.clear();
     } catch (const std::exception& e) {
         show_error(e.what());  // the previous volume and TF stay
@@ -177,17 +177,23 @@ void Viewer::open_tf(const std::string& path) {
     try {
         TransferFunction tf = load_transfer_function(path);
         set_tf(std::move(tf));
-        tf_path_ = path;
+        set_tf_path(path);
         error_.clear();
     } catch (const std::exception& e) {
         show_error(e.what());  // the previous TF stays
     }
 }
 
+void Viewer::set_tf_path(const std::string& path) {
+    tf_path_ = path;
+    std::snprintf(tf_path_buffer_, sizeof tf_path_buffer_, "%s", path.c_str());
+}
+
 void Viewer::save_tf(const std::string& path) {
     try {
+        if (path.empty()) throw InputError("transfer function", "file", "no file name given");
         save_transfer_function(edited_tf_, path);
-        tf_path_ = path;
+        set_tf_path(path);
     } catch (const std::exception& e) {
         show_error(e.what());
     }
@@ -300,6 +306,7 @@ void Viewer::request_render() {
             RenderStats st;
             image_ = gl_renderer_->render(*scene_, view_for(false), settings(false), &st);
             frame_ms_ = st.total_ms;
+            stats_ = st;
             shown_generation_ = generation_;
             shown_preview_ = false;
             image_texture_ = gl::upload_image(image_);
@@ -323,10 +330,17 @@ bool Viewer::settled() const {
     return !dirty_ && !worker_.busy() && shown_generation_ == generation_ && !shown_preview_;
 }
 
-void Viewer::save_screenshot(const std::string& path) {
+void Viewer::save_screenshot(const std::string& path, bool transparent) {
     try {
         if (image_.empty()) throw InputError(path, "screenshot", "nothing rendered yet");
-        write_image(image_, path);
+        if (transparent) {
+            write_image(image_, path);
+        } else {
+            // Premultiplied colour over the black background: the colour as it is, alpha 1.
+            Image shown = image_;
+            for (size_t i = 3; i < shown.rgba.size(); i += 4) shown.rgba[i] = 1.0f;
+            write_image(shown, path);
+        }
     } catch (const std::exception& e) {
         show_error(e.what());
     }
@@ -362,6 +376,7 @@ void Viewer::frame() {
         } else if (r->generation >= shown_generation_) {
             image_ = std::move(r->image);
             frame_ms_ = r->stats.total_ms;
+            stats_ = r->stats;
             shown_generation_ = r->generation;
             shown_preview_ = r->preview;
             image_texture_ = gl::upload_image(image_);
@@ -373,7 +388,7 @@ void Viewer::frame() {
     draw_menus();
     draw_windows();
     if (show_tf_editor_) draw_tf_editor();
-    if (editing_ >= 0) draw_material_editor();
+    if (editing_ >= 0 || pending_) draw_material_editor();
     ImGui::Render();
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     glViewport(0, 0, fb_width_, fb_height_);
@@ -394,7 +409,8 @@ int Viewer::run() {
         if (settled() && button_ < 0) glfwWaitEventsTimeout(0.1);
     }
     try {
-        prefs_.brightness = brightness_;
+        // The preferences as edited, and the last renderer; the session's brightness is not
+        // the default brightness (manual 5.3: the preference is the one used at start-up).
         prefs_.renderer = renderer_;
         if (!prefs_path_.empty()) save_preferences(prefs_, prefs_path_);
     } catch (const std::exception& e) {

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -33,8 +34,8 @@ class Viewer {
     // --- actions: the menus, keys, mouse and the script all call these ---
     void open_volume(const std::string& path);
     void open_tf(const std::string& path);
-    void save_tf(const std::string& path);
-    void set_tf(TransferFunction tf);  // re-classifies (gradients reused), re-renders
+    void save_tf(const std::string& path);  // the editor's TF ("" is an error)
+    void set_tf(TransferFunction tf);       // re-classifies (gradients reused), re-renders
     // Recomputes the gradients (and the 2D histogram) when the preferences name another
     // filter than the current gradients', and re-classifies with them.
     void apply_gradient_filter();
@@ -45,12 +46,16 @@ class Viewer {
     void scroll(double dy);
     void key(int key);
     void resize(int width, int height);
-    void save_screenshot(const std::string& path);         // the rendered image
+    // The rendered image, as shown (over black, opaque) or with its alpha (transparent).
+    void save_screenshot(const std::string& path, bool transparent = false);
     void save_window_screenshot(const std::string& path);  // the whole window, UI included
     void show_tf_editor(bool show) { show_tf_editor_ = show; }
     // The editor's rectangle drag on the 2D histogram, in normalised (sqrt gradient,
-    // density) coordinates: creates a box element and opens its material editor.
+    // density) coordinates: a new box element, pending in the material editor until
+    // confirm_element (manual 4.3.3: "OK" creates it, first in the list, "Cancel" does not).
     void create_element(double x0, double y0, double x1, double y1);
+    void confirm_element(bool ok);
+    bool element_pending() const { return pending_.has_value(); }
     void frame();          // one iteration of the main loop
     bool settled() const;  // the newest view is shown at full quality
     void quit() { quit_ = true; }
@@ -68,6 +73,7 @@ class Viewer {
     RenderSettings settings(bool preview) const;
     View view_for(bool preview) const;
     void upload_histograms();
+    void set_tf_path(const std::string& path);  // and the editor's file field
     void render_material_preview();
     void start_convert();
 
@@ -100,6 +106,7 @@ class Viewer {
     Image image_;  // what is shown
     gl::Texture image_texture_;
     double frame_ms_ = 0;
+    RenderStats stats_;  // of the image shown
     int fb_width_ = 0, fb_height_ = 0;
 
     // Input.
@@ -110,17 +117,22 @@ class Viewer {
     bool show_tf_editor_ = false, show_info_ = false, show_prefs_ = false, show_about_ = false;
     bool show_open_ = false, show_screenshot_ = false, show_convert_ = false;
     bool show_brightness_ = false, manual_apply_ = false, quit_ = false;
+    bool show_stats_ = false, screenshot_transparent_ = false;
     std::string error_;
     TransferFunction edited_tf_;  // the editor's copy (applied at once unless manual)
     int selected_ = -1, editing_ = -1;
+    std::optional<TfItem> pending_;  // a new element in the material editor, not yet created
+    TfItem* edited_item();           // the material editor's element (pending or editing_)
     bool drag_on_histogram_ = false;
     double drag_x0_ = 0, drag_y0_ = 0;
     gl::Texture histogram_texture_, preview_texture_;
-    char path_buffer_[1024] = {0};
-    char tf_path_buffer_[1024] = {0};
+    char path_buffer_[1024] = {0};             // File > Open
+    char screenshot_path_[1024] = "vvis.tif";  // File > Save screenshot
+    char tf_path_buffer_[1024] = {0};          // the editor's TF file (Open, Save As)
     // Convert wizard.
     char convert_input_[1024] = {0}, convert_output_[1024] = {0};
     float convert_spacing_[3] = {1, 1, 1};
+    bool convert_override_spacing_ = false;
     std::thread convert_thread_;
     std::shared_ptr<ConvertJob> convert_job_;
 };

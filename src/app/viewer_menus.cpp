@@ -24,7 +24,7 @@ void Viewer::draw_menus() {
     if (!ImGui::BeginMainMenuBar()) return;
     if (ImGui::BeginMenu("File")) {
         if (ImGui::MenuItem("Open...")) show_open_ = true;
-        if (ImGui::MenuItem("Convert TIFF series...")) show_convert_ = true;
+        if (ImGui::MenuItem("Convert...")) show_convert_ = true;
         if (ImGui::MenuItem("Information", nullptr, show_info_, volume_ != nullptr))
             show_info_ = !show_info_;
         if (ImGui::MenuItem("Save screenshot...", nullptr, false, !image_.empty()))
@@ -48,6 +48,8 @@ void Viewer::draw_menus() {
         if (ImGui::MenuItem("Set brightness...")) show_brightness_ = true;
         if (ImGui::MenuItem("Increment brightness", "+")) set_brightness(brightness_ + 10);
         if (ImGui::MenuItem("Decrement brightness", "-")) set_brightness(brightness_ - 10);
+        ImGui::Separator();
+        if (ImGui::MenuItem("Frame statistics", nullptr, show_stats_)) show_stats_ = !show_stats_;
         ImGui::EndMenu();
     }
     if (ImGui::BeginMenu("Help")) {
@@ -90,11 +92,45 @@ void Viewer::draw_windows() {
     }
     if (show_screenshot_) {
         ImGui::Begin("Save screenshot", &show_screenshot_, ImGuiWindowFlags_AlwaysAutoResize);
-        ImGui::InputText("file (.png, .tif)", path_buffer_, sizeof path_buffer_);
+        ImGui::InputText("file (.png, .tif)", screenshot_path_, sizeof screenshot_path_);
+        ImGui::Checkbox("transparent background (else over black, as shown)",
+                        &screenshot_transparent_);
+        ImGui::Text("%d x %d pixels (the rendered image)", image_.width, image_.height);
         if (ImGui::Button("Save")) {
-            save_screenshot(path_buffer_);
+            save_screenshot(screenshot_path_, screenshot_transparent_);
             show_screenshot_ = !error_.empty();
         }
+        ImGui::End();
+    }
+    if (show_stats_) {
+        // What the renderer reported for the image shown (RenderStats; vvis wrote these to
+        // its log, manual 4.4 and 6.3).
+        ImGui::Begin("Frame statistics", &show_stats_, ImGuiWindowFlags_AlwaysAutoResize);
+        const RenderStats& s = stats_;
+        const bool sw = s.renderer == "shearwarp";
+        ImGui::Text("renderer %s, %d thread%s%s", s.renderer.c_str(), s.threads,
+                    s.threads == 1 ? "" : "s", shown_preview_ ? ", preview" : "");
+        ImGui::Text("image %d x %d", image_.width, image_.height);
+        ImGui::Text("setup %.2f ms, classification %.2f ms, rendering %.2f ms, total %.2f ms",
+                    s.setup_ms, s.classify_ms, s.render_ms, s.total_ms);
+        if (sw) {
+            // shearwarp counts voxels: rays = voxels in the volume (shearwarp.h).
+            ImGui::Text("voxels processed: %lld of %lld (%.1f %%)", (long long)s.samples,
+                        (long long)s.rays, s.rays > 0 ? 100.0 * double(s.samples) / s.rays : 0.0);
+            ImGui::Text("samples skipped in transparent runs: %lld", (long long)s.bricks_skipped);
+            ImGui::Text("intermediate pixels terminated early: %lld", (long long)s.rays_terminated);
+        } else if (s.rays > 0 || s.samples > 0) {
+            ImGui::Text("rays %lld, samples %lld (%.1f per ray)", (long long)s.rays,
+                        (long long)s.samples, s.rays > 0 ? double(s.samples) / s.rays : 0.0);
+            ImGui::Text("empty bricks skipped %lld, rays terminated early %lld (%.1f %%)",
+                        (long long)s.bricks_skipped, (long long)s.rays_terminated,
+                        s.rays > 0 ? 100.0 * double(s.rays_terminated) / s.rays : 0.0);
+        }
+        if (s.texture_bytes > 0)
+            ImGui::Text("textures %s (built this frame %s), %lld slices drawn",
+                        human_bytes(double(s.texture_bytes)).c_str(),
+                        human_bytes(double(s.texture_bytes_built)).c_str(),
+                        (long long)s.slices_drawn);
         ImGui::End();
     }
     if (show_brightness_) {
@@ -166,9 +202,14 @@ void Viewer::draw_windows() {
         ImGui::End();
     }
     if (show_convert_) {
-        ImGui::Begin("Convert TIFF series", &show_convert_, ImGuiWindowFlags_AlwaysAutoResize);
-        ImGui::InputText("TIFF files (glob)", convert_input_, sizeof convert_input_);
-        ImGui::InputFloat3("spacing x, y, z", convert_spacing_);
+        // Any readable volume to any writable format (vvis manual 3.2 "Convert"), a TIFF
+        // series as a quoted glob; the spacing is the input's unless overridden (TIFF
+        // series carry none: 1, 1, 1).
+        ImGui::Begin("Convert", &show_convert_, ImGuiWindowFlags_AlwaysAutoResize);
+        ImGui::InputText("input (a volume file, or TIFF files as a glob)", convert_input_,
+                         sizeof convert_input_);
+        ImGui::Checkbox("override the spacing", &convert_override_spacing_);
+        if (convert_override_spacing_) ImGui::InputFloat3("spacing x, y, z", convert_spacing_);
         ImGui::InputText("output (.dat, .nrrd, .nii.gz ...)", convert_output_,
                          sizeof convert_output_);
         const bool running = convert_job_ && !convert_job_->done;
@@ -188,12 +229,15 @@ void Viewer::start_convert() {
     convert_job_ = job;
     const std::string in = convert_input_, out = convert_output_;
     ReadOptions ro;
-    ro.spacing = Spacing{std::max(1e-6f, convert_spacing_[0]), std::max(1e-6f, convert_spacing_[1]),
-                         std::max(1e-6f, convert_spacing_[2])};
+    if (convert_override_spacing_)
+        ro.spacing =
+            Spacing{std::max(1e-6f, convert_spacing_[0]), std::max(1e-6f, convert_spacing_[1]),
+                    std::max(1e-6f, convert_spacing_[2])};
     set_progress_observer(convert_progress_observer, job.get());
     convert_thread_ = std::thread([job, in, out, ro] {
         std::string message;
         try {
+            check_output_is_not_an_input({in}, out, "output");
             const Volume v = read_volume(in, ro);
             write_volume(v, out);
             const Dims d = v.dims();

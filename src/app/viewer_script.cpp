@@ -4,9 +4,10 @@
 //   gradient-filter central|fourth-order  (the preference; recomputes the gradients)
 //   drag left|right X0 Y0 X1 Y1 [STEPS]   (window pixels; preview while held)
 //   wheel DY | key plus|minus|t|r | resize W H | tf-editor show|hide
-//   tf-element X0 Y0 X1 Y1                (sqrt-gradient, density in [0, 1])
+//   tf-element X0 Y0 X1 Y1 [ok|cancel|pending]  (sqrt-gradient, density in [0, 1]; the
+//                                         material editor's answer, default ok)
 //   wait                                  (until the newest view shows at full quality)
-//   frames N | screenshot PATH | window-screenshot PATH
+//   frames N | screenshot PATH [opaque] | window-screenshot PATH
 //   random N SEED                         (N random events: clicks, drags, keys, menu
 //                                          picks, resizes)
 //   expect-error | quit                   (# starts a comment)
@@ -163,13 +164,21 @@ class ViewerScript {
             } else if (cmd == "tf-editor" && in >> a) {
                 v_.show_tf_editor(a == "show");
             } else if (cmd == "tf-element" && in >> x0 >> y0 >> x1 >> y1) {
+                if (!(in >> a)) a = "ok";
+                if (a != "ok" && a != "cancel" && a != "pending")
+                    return fail("tf-element: expected ok, cancel or pending, got '" + a + "'");
                 v_.create_element(x0, y0, x1, y1);
+                if (a != "pending") v_.confirm_element(a == "ok");
             } else if (cmd == "wait") {
                 if (!wait()) return fail("the view did not settle within 120 s");
             } else if (cmd == "frames" && in >> x0) {
                 for (int i = 0; i < int(x0); ++i) frame();
             } else if (cmd == "screenshot" && in >> a) {
-                v_.save_screenshot(a);
+                // With alpha (tests count covered pixels); "opaque": as the Save screenshot
+                // window's default, over black.
+                std::string how;
+                in >> how;
+                v_.save_screenshot(a, how != "opaque");
             } else if (cmd == "window-screenshot" && in >> a) {
                 v_.frame();  // draw, then read the back buffer before swapping
                 v_.save_window_screenshot(a);

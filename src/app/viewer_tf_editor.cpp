@@ -1,5 +1,6 @@
 // The transfer-function editor (vvis manual chapter 4): the 2D histogram (sqrt gradient
-// length on x, density on y, origin lower left, brightness ~ log count) with every box in
+// length on x, density on y, origin lower left, white = empty, black = the largest count,
+// on a log scale, as the manual's 4.2.1 and `vvis histogram --2d`) with every box in
 // its emissive colour, rectangles dragged on it become elements; the element list (order
 // = first fit); curve points over the 1D histogram; triangle widgets; the material editor
 // with a preview sphere. It edits a TransferFunction value (edited_tf_) and hands it to
@@ -34,6 +35,14 @@ ImU32 colour_of(const TfItem& item) {
                     int(255 * std::clamp(c.b, 0.f, 1.f)), 255);
 }
 
+// An outline on the white histogram: the element's colour, or dark grey where that colour
+// is too light to see.
+ImU32 outline_of(const TfItem& item) {
+    const ImU32 c = colour_of(item);
+    const int r = int(c & 0xFF), g = int((c >> 8) & 0xFF), b = int((c >> 16) & 0xFF);
+    return 0.299 * r + 0.587 * g + 0.114 * b > 200 ? IM_COL32(70, 70, 70, 255) : c;
+}
+
 const char* kind_of(const TfItem& item) {
     if (std::holds_alternative<BoxItem>(item.shape)) return "box";
     if (std::holds_alternative<CurveItem>(item.shape)) return "curve";
@@ -43,12 +52,12 @@ const char* kind_of(const TfItem& item) {
 }  // namespace
 
 void Viewer::upload_histograms() {
-    // Brightness ~ log count: the 2D histogram picture inverted (dark = empty).
+    // The picture `vvis histogram --2d` writes: white = empty, darker = more voxels.
     Grey8Image g = render_histogram_2d(histogram_2d_);
     Image im(g.width, g.height);
     for (int y = 0; y < g.height; ++y)
         for (int x = 0; x < g.width; ++x) {
-            const float v = 1.0f - g.at(x, y) / 255.0f;
+            const float v = g.at(x, y) / 255.0f;
             im.set(x, y, v, v, v, 1);
         }
     histogram_texture_ = gl::upload_image(im);
@@ -70,18 +79,37 @@ void Viewer::create_element(double x0, double y0, double x1, double y1) {
     std::snprintf(name, sizeof name, "element %zu", edited_tf_.items.size() + 1);
     item.description = name;
     item.shape = b;
-    edited_tf_.items.insert(edited_tf_.items.begin(), item);  // on top: first fit
-    selected_ = editing_ = 0;
+    pending_ = item;
+    editing_ = -1;
     render_material_preview();
-    if (!manual_apply_) set_tf(edited_tf_);
+}
+
+void Viewer::confirm_element(bool ok) {
+    if (!pending_) return;
+    if (ok) {
+        // On top: the renderer uses the first element that fits (4.3.4), so the region
+        // just marked shows as marked; Up and Down reorder it.
+        edited_tf_.items.insert(edited_tf_.items.begin(), *pending_);
+        selected_ = 0;
+        if (!manual_apply_) set_tf(edited_tf_);
+    }
+    pending_.reset();
+}
+
+TfItem* Viewer::edited_item() {
+    if (pending_) return &*pending_;
+    if (editing_ >= 0 && size_t(editing_) < edited_tf_.items.size())
+        return &edited_tf_.items[size_t(editing_)];
+    return nullptr;
 }
 
 void Viewer::render_material_preview() {
-    if (editing_ < 0 || size_t(editing_) >= edited_tf_.items.size()) return;
+    const TfItem* edited = edited_item();
+    if (!edited) return;
     // A sphere whose densities cover the element's range, shaded by that element alone.
     static const Volume sphere = make_test_sphere(32);
     TransferFunction tf;
-    TfItem item = edited_tf_.items[size_t(editing_)];
+    TfItem item = *edited;
     item.enabled = true;
     if (auto* b = std::get_if<BoxItem>(&item.shape)) {
         b->density = {0.02, 1.0};
@@ -128,23 +156,48 @@ void Viewer::draw_tf_editor() {
             const ImVec2 c = to_screen(std::sqrt(b->gradient.max), b->density.min);
             const ImU32 col = colour_of(it);
             dl->AddRectFilled(a, c, (col & 0x00FFFFFF) | (it.enabled ? 0x60000000 : 0x20000000));
-            dl->AddRect(a, c, int(i) == selected_ ? IM_COL32(0, 0, 0, 255) : col, 0, 0,
+            dl->AddRect(a, c, int(i) == selected_ ? IM_COL32(0, 0, 0, 255) : outline_of(it), 0, 0,
                         int(i) == selected_ ? 3.0f : 1.0f);
         } else if (const auto* t = std::get_if<TriangleItem>(&it.shape)) {
-            const double g0 = std::sqrt(t->gradient_min), g1 = std::sqrt(t->gradient_max);
-            dl->AddTriangle(to_screen(0, t->density), to_screen(g1, t->density + t->half_width),
-                            to_screen(g1, t->density - t->half_width), colour_of(it),
-                            int(i) == selected_ ? 3.0f : 1.0f);
-            (void)g0;
+            // The region |d - apex| <= half_width g / gradient_max for g in [gradient_min,
+            // gradient_max] (classify): on the sqrt axis its sides are parabolas.
+            constexpr int kSteps = 24;
+            ImVec2 outline[2 * (kSteps + 1)];
+            const double x0 = std::sqrt(std::max(0.0, t->gradient_min)),
+                         x1 = std::sqrt(std::max(0.0, t->gradient_max));
+            for (int k = 0; k <= kSteps; ++k) {
+                const double x = x0 + (x1 - x0) * k / kSteps;
+                const double w = t->gradient_max > 0 ? t->half_width * x * x / t->gradient_max : 0;
+                outline[k] = to_screen(x, t->density + w);
+                outline[2 * kSteps + 1 - k] = to_screen(x, t->density - w);
+            }
+            dl->AddPolyline(outline, 2 * (kSteps + 1),
+                            int(i) == selected_ ? IM_COL32(0, 0, 0, 255) : outline_of(it),
+                            ImDrawFlags_Closed, int(i) == selected_ ? 3.0f : 1.5f);
         }
     }
+    if (pending_)  // the new element's box, until OK or Cancel
+        if (const auto* b = std::get_if<BoxItem>(&pending_->shape))
+            dl->AddRect(to_screen(std::sqrt(b->gradient.min), b->density.max),
+                        to_screen(std::sqrt(b->gradient.max), b->density.min),
+                        IM_COL32(0, 90, 255, 255), 0, 0, 2.0f);
     const ImVec2 mouse = ImGui::GetMousePos();
     const double mx = std::clamp((mouse.x - origin.x) / size.x, 0.0f, 1.0f);
     const double my = std::clamp(1 - (mouse.y - origin.y) / size.y, 0.0f, 1.0f);
     if (hovered) {
-        const double g = mx * mx * histogram_2d_.gradient_max;
-        ImGui::SetTooltip("density %.3f (%.4g data units), gradient length %.4g", my,
-                          histogram_.to_data_units(my), g);
+        // The element list and the material editor give gradients normalised by the
+        // largest gradient length (0..1): the readout gives both.
+        const double gn = mx * mx;
+        const int db = std::min(int(my * histogram_2d_.density_bins),
+                                histogram_2d_.density_bins - 1),
+                  gb = std::min(int(mx * histogram_2d_.gradient_bins),
+                                histogram_2d_.gradient_bins - 1);
+        const long long n =
+            histogram_2d_.counts.empty() ? 0 : (long long)histogram_2d_.count(db, gb);
+        ImGui::SetTooltip(
+            "density %.3f (%.4g data units)\ngradient length %.4f of the largest (%.4g per "
+            "unit length)\n%lld voxels in this bin",
+            my, histogram_.to_data_units(my), gn, gn * histogram_2d_.gradient_max, n);
         if (ImGui::IsMouseClicked(0)) {
             drag_on_histogram_ = true;
             drag_x0_ = mx;
@@ -152,7 +205,8 @@ void Viewer::draw_tf_editor() {
         }
     }
     if (drag_on_histogram_) {
-        dl->AddRect(to_screen(drag_x0_, drag_y0_), to_screen(mx, my), IM_COL32(255, 255, 0, 255));
+        dl->AddRect(to_screen(drag_x0_, drag_y0_), to_screen(mx, my), IM_COL32(0, 90, 255, 255), 0,
+                    0, 2.0f);
         if (ImGui::IsMouseReleased(0)) {
             drag_on_histogram_ = false;
             if (std::fabs(mx - drag_x0_) > 0.01 && std::fabs(my - drag_y0_) > 0.01)
@@ -246,20 +300,23 @@ void Viewer::draw_tf_editor() {
         ImGui::InputText("TF file", tf_path_buffer_, sizeof tf_path_buffer_);
         if (ImGui::Button("Open")) open_tf(tf_path_buffer_);
         ImGui::SameLine();
-        if (ImGui::Button("Save") && !tf_path_.empty()) save_tf(tf_path_);
+        // Save: to the file the TF came from or was last saved to; without one, as Save As.
+        if (ImGui::Button("Save"))
+            save_tf(tf_path_.empty() ? std::string(tf_path_buffer_) : tf_path_);
         ImGui::SameLine();
         if (ImGui::Button("Save As")) save_tf(tf_path_buffer_);
     }
     ImGui::EndGroup();
 
     // The element list: order is first fit.
+    // The description takes what the fixed columns leave, so the buttons stay in view.
     if (ImGui::BeginTable("elements", 6, ImGuiTableFlags_Borders | ImGuiTableFlags_RowBg)) {
-        ImGui::TableSetupColumn("on");
-        ImGui::TableSetupColumn("description");
-        ImGui::TableSetupColumn("kind");
-        ImGui::TableSetupColumn("density");
-        ImGui::TableSetupColumn("gradient");
-        ImGui::TableSetupColumn("");
+        ImGui::TableSetupColumn("on", ImGuiTableColumnFlags_WidthFixed);
+        ImGui::TableSetupColumn("description", ImGuiTableColumnFlags_WidthStretch);
+        ImGui::TableSetupColumn("kind", ImGuiTableColumnFlags_WidthFixed);
+        ImGui::TableSetupColumn("density", ImGuiTableColumnFlags_WidthFixed);
+        ImGui::TableSetupColumn("gradient", ImGuiTableColumnFlags_WidthFixed);
+        ImGui::TableSetupColumn("", ImGuiTableColumnFlags_WidthFixed);
         ImGui::TableHeadersRow();
         int move = 0, remove = -1, which = -1;
         for (size_t i = 0; i < edited_tf_.items.size(); ++i) {
@@ -287,6 +344,10 @@ void Viewer::draw_tf_editor() {
                 ImGui::Text("%.3f..%.3f", b->density.min, b->density.max);
                 ImGui::TableNextColumn();
                 ImGui::Text("%.3f..%.3f", b->gradient.min, b->gradient.max);
+            } else if (const auto* t = std::get_if<TriangleItem>(&it.shape)) {
+                ImGui::Text("%.3f +- %.3f", t->density, t->half_width);
+                ImGui::TableNextColumn();
+                ImGui::Text("%.3f..%.3f", t->gradient_min, t->gradient_max);
             } else {
                 ImGui::TextUnformatted("-");
                 ImGui::TableNextColumn();
@@ -298,6 +359,7 @@ void Viewer::draw_tf_editor() {
             if (ImGui::SmallButton("Down")) move = 1, which = int(i);
             ImGui::SameLine();
             if (ImGui::SmallButton("Edit")) {
+                pending_.reset();  // a new element not confirmed is dropped
                 editing_ = selected_ = int(i);
                 render_material_preview();
             }
@@ -328,16 +390,19 @@ void Viewer::draw_tf_editor() {
 }
 
 void Viewer::draw_material_editor() {
-    if (editing_ < 0 || size_t(editing_) >= edited_tf_.items.size()) {
+    TfItem* edited = edited_item();
+    if (!edited) {
         editing_ = -1;
         return;
     }
+    const bool is_new = pending_.has_value();
     bool open = true;
     const ImVec2 display = ImGui::GetIO().DisplaySize;
     ImGui::SetNextWindowPos(ImVec2(8, std::max(24.0f, display.y - 430)), ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowSize(ImVec2(380, 420), ImGuiCond_FirstUseEver);
-    ImGui::Begin("Material", &open);
-    TfItem& it = edited_tf_.items[size_t(editing_)];
+    ImGui::SetNextWindowSize(ImVec2(380, 440), ImGuiCond_FirstUseEver);
+    // One window for both; the title says which (the ### part keeps its place and size).
+    ImGui::Begin(is_new ? "Material (new element)###material" : "Material###material", &open);
+    TfItem& it = *edited;
     bool changed = false;
     char desc[256];
     std::snprintf(desc, sizeof desc, "%s", it.description.c_str());
@@ -368,6 +433,13 @@ void Viewer::draw_material_editor() {
         if (ImGui::SliderFloat("apex density", &d, 0, 1)) t->density = d, changed = true;
         if (ImGui::SliderFloat("half width", &w, 0.001f, 0.5f)) t->half_width = w, changed = true;
         if (ImGui::SliderFloat("opacity", &o, 0, 1)) t->opacity = o, changed = true;
+        float glo = float(t->gradient_min), ghi = float(t->gradient_max);
+        if (ImGui::DragFloatRange2("gradient", &glo, &ghi, 0.002f, 0.0f, 1.0f, "%.3f")) {
+            // classify needs gradient_max > 0 (the width grows as g / gradient_max)
+            t->gradient_max = std::max({double(glo), double(ghi), 1e-3});
+            t->gradient_min = std::min(double(std::min(glo, ghi)), t->gradient_max);
+            changed = true;
+        }
         changed |= ImGui::ColorEdit3("colour", &t->color.r, ImGuiColorEditFlags_Float);
         changed |= ImGui::Checkbox("ramp", &t->ramp);
     } else if (auto* c = std::get_if<CurveItem>(&it.shape)) {
@@ -386,9 +458,16 @@ void Viewer::draw_material_editor() {
                  ImVec2(0, 1), ImVec2(1, 0));
     if (changed) {
         render_material_preview();
-        if (!manual_apply_) set_tf(edited_tf_);
+        if (!is_new && !manual_apply_) set_tf(edited_tf_);
+    }
+    bool ok = false, cancel = !open;  // closing the window of a new element cancels it
+    if (is_new) {
+        ok = ImGui::Button("OK");
+        ImGui::SameLine();
+        cancel |= ImGui::Button("Cancel");
     }
     ImGui::End();
+    if (is_new && (ok || cancel)) confirm_element(ok);
     if (!open) editing_ = -1;
 }
 

@@ -1,7 +1,10 @@
 // The desktop viewer, driven by `vvis view --script` under a display (scripts/test runs the
 // suite under xvfb-run; without a display these tests skip), and its preferences file.
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <variant>
 
 #include "app/preferences.h"
 #include "classify/tf_xml.h"
@@ -155,6 +158,67 @@ TEST(Viewer, GradientFilterPreferenceRecomputesTheGradients) {
     const RunResult bad = run_script(dir, "gradient-filter sobel\nquit\n");
     EXPECT_NE(bad.status, 0);
     EXPECT_NE(bad.output.find("fourth-order"), std::string::npos) << bad.output;
+}
+
+TEST(Viewer, ANewElementIsCreatedOnOkOnlyAndFirstInTheList) {
+    if (!have_display()) GTEST_SKIP() << "no DISPLAY (scripts/test runs this under xvfb-run)";
+    TempDir dir;
+    const auto f = [&](const std::string& n) { return dir.file(n); };
+    // Manual 4.3.3: the material editor opens for the new element; "Cancel" does not create
+    // it, "OK" does, on top (first fit); the render shows it only then.
+    const RunResult r = run_script(
+        dir, "renderer raycast-1\nwait\nscreenshot " + f("before.png") + "\ntf-save " +
+                 f("before.xml") + "\ntf-editor show\ntf-element 0.0 0.3 1.0 1.0 pending\nwait\n" +
+                 "screenshot " + f("pending.png") + "\ntf-save " + f("pending.xml") +
+                 "\ntf-element 0.0 0.3 1.0 1.0 cancel\ntf-save " + f("cancelled.xml") +
+                 "\ntf-element 0.0 0.3 1.0 1.0 ok\nwait\nscreenshot " + f("ok.png") + "\ntf-save " +
+                 f("ok.xml") + "\nquit\n");
+    ASSERT_EQ(r.status, 0) << r.output;
+    const size_t n = load_transfer_function(f("before.xml")).items.size();
+    EXPECT_EQ(load_transfer_function(f("pending.xml")).items.size(), n);
+    EXPECT_EQ(load_transfer_function(f("cancelled.xml")).items.size(), n);
+    const TransferFunction ok = load_transfer_function(f("ok.xml"));
+    ASSERT_EQ(ok.items.size(), n + 1);
+    const BoxItem* b = std::get_if<BoxItem>(&ok.items.front().shape);
+    ASSERT_NE(b, nullptr) << "the new element is first";
+    EXPECT_NEAR(b->density.min, 0.3, 1e-9);
+    EXPECT_NEAR(b->gradient.max, 1.0, 1e-9);
+    EXPECT_GT(psnr(read_image(f("before.png")), read_image(f("pending.png"))), 60)
+        << "a pending element does not render";
+    EXPECT_LT(psnr(read_image(f("before.png")), read_image(f("ok.png"))), 30);
+    const RunResult bad = run_script(dir, "tf-element 0 0 1 1 maybe\nquit\n");
+    EXPECT_EQ(bad.status, 2);
+    EXPECT_NE(bad.output.find("expected ok, cancel or pending"), std::string::npos) << bad.output;
+}
+
+TEST(Viewer, ScreenshotsAreOpaqueAsShownOrKeepTheirAlpha) {
+    if (!have_display()) GTEST_SKIP() << "no DISPLAY (scripts/test runs this under xvfb-run)";
+    TempDir dir;
+    const auto f = [&](const std::string& n) { return dir.file(n); };
+    const RunResult r = run_script(dir, "renderer raycast-1\nwait\nscreenshot " + f("alpha.png") +
+                                            "\nscreenshot " + f("shown.png") + " opaque\nquit\n");
+    ASSERT_EQ(r.status, 0) << r.output;
+    const Image alpha = read_image(f("alpha.png")), shown = read_image(f("shown.png"));
+    ASSERT_EQ(alpha.rgba.size(), shown.rgba.size());
+    EXPECT_GT(alpha_sum(alpha), 500);
+    EXPECT_LT(alpha_sum(alpha), 0.9 * double(alpha.pixel_count())) << "the background is clear";
+    EXPECT_EQ(alpha_sum(shown), double(shown.pixel_count())) << "opaque everywhere";
+    // Over black: the shown colour is the premultiplied colour. The file with alpha holds
+    // straight colour, clamped to 1 where emission exceeds absorption (colour > alpha) and 0
+    // where alpha is 0: those pixels are left out; the others agree within 8-bit rounding
+    // on both sides (up to 1.5 levels).
+    double worst = 0;
+    size_t compared = 0;
+    for (size_t i = 0; i < alpha.rgba.size(); i += 4) {
+        const float a = alpha.rgba[i + 3];
+        const float m = std::max({alpha.rgba[i], alpha.rgba[i + 1], alpha.rgba[i + 2]});
+        if (!(a > 0) || m / a > 0.99f) continue;
+        ++compared;
+        for (int c = 0; c < 3; ++c)
+            worst = std::max(worst, double(std::fabs(alpha.rgba[i + c] - shown.rgba[i + c])));
+    }
+    EXPECT_GT(compared, 200u);
+    EXPECT_LT(worst, 2.0 / 255);
 }
 
 TEST(Preferences, RoundTripAndDefaultsForBadLines) {
