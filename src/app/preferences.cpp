@@ -59,6 +59,10 @@ std::string preferences_to_text(const Preferences& p) {
     o << "# vvis preferences (vvis manual chapter 5); written by the viewer\n"
       << "texture_size_exponent = " << p.texture_size_exponent << "\n"
       << "slices_exponent = " << p.slices_exponent << "\n"
+      << "texture_stacks = " << p.texture_stacks << "\n"
+      << "texture_format = " << p.texture_format << "\n"
+      << "texture_reclassify = " << shortest(p.texture_reclassify) << "\n"
+      << "preint_gradient_aware = " << (p.preint_gradient_aware ? 1 : 0) << "\n"
       << "image_width = " << p.image_width << "\n"
       << "image_height = " << p.image_height << "\n"
       << "preview_size = " << p.preview_size << "\n"
@@ -109,7 +113,18 @@ Preferences load_preferences(const std::string& path, std::vector<std::string>* 
             ok = parse_int(value, 1, 14, &p.texture_size_exponent);
         else if (key == "slices_exponent")
             ok = parse_int(value, 1, 14, &p.slices_exponent);
-        else if (key == "image_width")
+        else if (key == "texture_stacks")
+            ok = parse_int(value, 1, 2, &p.texture_stacks);
+        else if (key == "texture_format") {
+            ok = value == "rgba8" || value == "rgba4" || value == "rgba16f";
+            if (ok) p.texture_format = value;
+        } else if (key == "texture_reclassify")
+            ok = parse_double(value, 0, 1, &p.texture_reclassify);
+        else if (key == "preint_gradient_aware") {
+            int b = 0;
+            ok = parse_int(value, 0, 1, &b);
+            if (ok) p.preint_gradient_aware = b == 1;
+        } else if (key == "image_width")
             ok = parse_int(value, 0, 16384, &p.image_width);
         else if (key == "image_height")
             ok = parse_int(value, 0, 16384, &p.image_height);

@@ -14,6 +14,15 @@ struct Preferences {
     // Texture method (5.1): texture size and slices as powers of two, 2^exponent.
     int texture_size_exponent = 8;  // 256
     int slices_exponent = 8;        // 256
+    // RenderSettings::textures: stacks shown (1, or 2 blended by weight as vvis showed two of
+    // three, 6.1), the texel format, the relative change of the slab length (or the light
+    // direction) after which the stacks are re-classified (0 = once; the viewer never
+    // re-classifies while the mouse drags), and texture-preint's gradient-aware slabs
+    // (6.1.1: vvis's GUI used them; slower, so off by default here as on the command line).
+    int texture_stacks = 1;
+    std::string texture_format = "rgba8";
+    double texture_reclassify = 0.02;
+    bool preint_gradient_aware = false;
     // Ray casting (5.2): the image the CPU renderers compute (0 = the window's size), the
     // longest side of the preview image while dragging, the integration step.
     int image_width = 0, image_height = 0;

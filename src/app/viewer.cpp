@@ -285,6 +285,12 @@ RenderSettings Viewer::settings(bool preview) const {
     if (preview) s.interpolation = Interpolation::Nearest;
     s.textures.size = prefs_.texture_size();
     s.textures.slices = prefs_.slices();
+    s.textures.stacks = prefs_.texture_stacks;
+    s.textures.format = prefs_.texture_format;
+    s.textures.gradient_aware = prefs_.preint_gradient_aware;
+    // While the mouse drags, the stacks stay as classified (vvis manual 5.1: "rotating and
+    // zooming is not affected"); on release the tolerance decides.
+    s.textures.tolerance = preview ? 0.0 : prefs_.texture_reclassify;
     s.shearwarp.min_opacity = prefs_.shearwarp_min_opacity;
     s.shearwarp.intermediate_scale = preview ? 1 : prefs_.shearwarp_intermediate_scale;
     s.isovalue = s.hit_threshold = isovalue_;
@@ -303,12 +309,16 @@ void Viewer::request_render() {
                 gl_renderer_ = create_renderer(renderer_);
                 gl_renderer_name_ = renderer_;
             }
+            // Full size and interpolation even while dragging (the GPU's speed does not
+            // depend on them much); only the re-classification waits for the release.
+            RenderSettings s = settings(false);
+            s.textures.tolerance = settings(preview).textures.tolerance;
             RenderStats st;
-            image_ = gl_renderer_->render(*scene_, view_for(false), settings(false), &st);
+            image_ = gl_renderer_->render(*scene_, view_for(false), s, &st);
             frame_ms_ = st.total_ms;
             stats_ = st;
             shown_generation_ = generation_;
-            shown_preview_ = false;
+            shown_preview_ = preview;  // re-rendered on release when it was one
             image_texture_ = gl::upload_image(image_);
         } catch (const std::exception& e) {
             show_error(e.what());

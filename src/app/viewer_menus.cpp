@@ -155,8 +155,29 @@ void Viewer::draw_windows() {
         changed |= ImGui::SliderInt("slices 2^k", &prefs_.slices_exponent, 4, 11);
         ImGui::SameLine();
         ImGui::Text("= %d", prefs_.slices());
-        ImGui::Text("texture memory: %s per stack (RGBA)",
+        ImGui::Text("texture memory: %s per stack (RGBA8)",
                     human_bytes(double(prefs_.stack_bytes())).c_str());
+        changed |= ImGui::SliderInt("stacks shown (2: the two best, blended)",
+                                    &prefs_.texture_stacks, 1, 2);
+        prefs_.texture_stacks = std::clamp(prefs_.texture_stacks, 1, 2);
+        {
+            const char* formats[] = {"rgba8", "rgba4", "rgba16f"};
+            int f = 0;
+            for (int k = 0; k < 3; ++k)
+                if (prefs_.texture_format == formats[k]) f = k;
+            if (ImGui::Combo("texel format", &f, "rgba8\0rgba4\0rgba16f\0")) {
+                prefs_.texture_format = formats[f];
+                changed = true;
+            }
+        }
+        float tol = float(prefs_.texture_reclassify);
+        if (ImGui::SliderFloat("re-classify after a slab change of (0 = once)", &tol, 0.0f, 0.2f,
+                               "%.3f")) {
+            prefs_.texture_reclassify = std::clamp(double(tol), 0.0, 1.0);
+            changed = true;
+        }
+        changed |= ImGui::Checkbox("texture-preint: gradient-aware slabs (slower)",
+                                   &prefs_.preint_gradient_aware);
         ImGui::TextUnformatted("Ray casting");
         changed |= ImGui::InputInt("image width (0 = window)", &prefs_.image_width);
         changed |= ImGui::InputInt("image height (0 = window)", &prefs_.image_height);

@@ -8,6 +8,7 @@
 //                                         material editor's answer, default ok)
 //   wait                                  (until the newest view shows at full quality)
 //   frames N | screenshot PATH [opaque] | window-screenshot PATH
+//   stats PATH                            (the shown image's RenderStats, "key value" lines)
 //   random N SEED                         (N random events: clicks, drags, keys, menu
 //                                          picks, resizes)
 //   expect-error | quit                   (# starts a comment)
@@ -21,6 +22,7 @@
 #include <sstream>
 
 #include "app/viewer_app.h"
+#include "core/io/io_util.h"
 
 namespace vvis::app {
 
@@ -179,6 +181,22 @@ class ViewerScript {
                 std::string how;
                 in >> how;
                 v_.save_screenshot(a, how != "opaque");
+            } else if (cmd == "stats" && in >> a) {
+                const RenderStats& s = v_.stats_;
+                try {
+                    io::write_file_atomic(a, [&](std::FILE* out) {
+                        std::fprintf(out,
+                                     "renderer %s\npreview %d\ntotal_ms %.6g\nrays %lld\n"
+                                     "samples %lld\ntexture_bytes %lld\ntexture_bytes_built "
+                                     "%lld\nslices_drawn %lld\n",
+                                     s.renderer.c_str(), v_.shown_preview_ ? 1 : 0, s.total_ms,
+                                     (long long)s.rays, (long long)s.samples,
+                                     (long long)s.texture_bytes, (long long)s.texture_bytes_built,
+                                     (long long)s.slices_drawn);
+                    });
+                } catch (const std::exception& e) {
+                    v_.show_error(e.what());
+                }
             } else if (cmd == "window-screenshot" && in >> a) {
                 v_.frame();  // draw, then read the back buffer before swapping
                 v_.save_window_screenshot(a);

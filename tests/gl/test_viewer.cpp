@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <variant>
 
 #include "app/preferences.h"
@@ -221,6 +222,36 @@ TEST(Viewer, ScreenshotsAreOpaqueAsShownOrKeepTheirAlpha) {
     EXPECT_LT(worst, 2.0 / 255);
 }
 
+// "key value" lines of the script's stats command.
+std::map<std::string, std::string> read_stats(const std::string& path) {
+    std::map<std::string, std::string> m;
+    std::ifstream f(path);
+    std::string k, v;
+    while (f >> k >> v) m[k] = v;
+    return m;
+}
+
+TEST(Viewer, TextureStacksAreNotReclassifiedWhileDragging) {
+    if (!have_display()) GTEST_SKIP() << "no DISPLAY (scripts/test runs this under xvfb-run)";
+    TempDir dir;
+    const auto f = [&](const std::string& n) { return dir.file(n); };
+    // The automatic TF is lit, so a 30-degree turn moves the headlight past the 2 %
+    // tolerance: the stacks are re-classified, but only once the mouse is released.
+    const RunResult r =
+        run_script(dir, "renderer texture\nwait\nstats " + f("start.txt") +
+                            "\ndrag left 100 120 160 120 6\nstats " + f("dragging.txt") +
+                            "\nwait\nstats " + f("released.txt") + "\nquit\n");
+    ASSERT_EQ(r.status, 0) << r.output;
+    auto start = read_stats(f("start.txt")), drag = read_stats(f("dragging.txt")),
+         done = read_stats(f("released.txt"));
+    EXPECT_EQ(start["renderer"], "texture");
+    EXPECT_GT(std::stoll(start["texture_bytes_built"]), 0);
+    EXPECT_EQ(drag["preview"], "1");
+    EXPECT_EQ(drag["texture_bytes_built"], "0") << "no re-classification while dragging";
+    EXPECT_EQ(done["preview"], "0");
+    EXPECT_GT(std::stoll(done["texture_bytes_built"]), 0) << "re-classified on release";
+}
+
 TEST(Preferences, RoundTripAndDefaultsForBadLines) {
     TempDir dir;
     app::Preferences p;
@@ -235,21 +266,30 @@ TEST(Preferences, RoundTripAndDefaultsForBadLines) {
     p.shearwarp_min_opacity = 0.05;
     p.shearwarp_intermediate_scale = 2;
     p.gradient_filter = GradientFilter::FourthOrder;
+    p.texture_stacks = 2;
+    p.texture_format = "rgba16f";
+    p.texture_reclassify = 0.1234567;
+    p.preint_gradient_aware = true;
     app::save_preferences(p, dir.file("p.conf"));
     std::vector<std::string> warnings;
     const app::Preferences back = app::load_preferences(dir.file("p.conf"), &warnings);
     EXPECT_TRUE(warnings.empty());
     EXPECT_EQ(app::preferences_to_text(back), app::preferences_to_text(p));
     EXPECT_EQ(back.gradient_filter, GradientFilter::FourthOrder);
+    EXPECT_EQ(back.texture_stacks, 2);
+    EXPECT_EQ(back.texture_format, "rgba16f");
+    EXPECT_EQ(back.texture_reclassify, 0.1234567);
+    EXPECT_TRUE(back.preint_gradient_aware);
     EXPECT_EQ(back.stack_bytes(), 4LL * 128 * 128 * 512);
 
     write_text(dir.file("bad.conf"),
                "brightness = 999\nstep = nan\nnonsense\nfoo = 1\nslices_exponent = 5\n"
                "shearwarp_min_opacity = 2\nshearwarp_intermediate_scale = 9\n"
-               "gradient_filter = sobel\n");
+               "gradient_filter = sobel\ntexture_stacks = 3\ntexture_format = rgb8\n"
+               "texture_reclassify = -1\npreint_gradient_aware = yes\n");
     warnings.clear();
     const app::Preferences bad = app::load_preferences(dir.file("bad.conf"), &warnings);
-    EXPECT_EQ(warnings.size(), 7u);
+    EXPECT_EQ(warnings.size(), 11u);
     EXPECT_EQ(bad.gradient_filter, GradientFilter::Central);
     EXPECT_EQ(bad.shearwarp_min_opacity, 0.0);
     EXPECT_EQ(bad.shearwarp_intermediate_scale, 1);
