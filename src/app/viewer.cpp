@@ -211,7 +211,14 @@ void Viewer::set_renderer(const std::string& name) {
 
 void Viewer::set_brightness(int b) {
     brightness_ = std::clamp(b, 0, 255);
-    dirty_ = true;
+    if (!raw_image_.empty()) show_image(std::move(raw_image_));
+}
+
+void Viewer::show_image(Image raw) {
+    raw_image_ = std::move(raw);
+    image_ = raw_image_;
+    apply_brightness(image_, brightness_);
+    image_texture_ = gl::upload_image(image_);
 }
 
 void Viewer::mouse_button(int button, bool down, double x, double y) {
@@ -281,7 +288,7 @@ View Viewer::view_for(bool preview) const {
 RenderSettings Viewer::settings(bool preview) const {
     RenderSettings s;
     s.step = prefs_.step;
-    s.brightness = brightness_;
+    s.brightness = 128;  // applied to the shown image (show_image)
     if (preview) s.interpolation = Interpolation::Nearest;
     s.textures.size = prefs_.texture_size();
     s.textures.slices = prefs_.slices();
@@ -314,12 +321,11 @@ void Viewer::request_render() {
             RenderSettings s = settings(false);
             s.textures.tolerance = settings(preview).textures.tolerance;
             RenderStats st;
-            image_ = gl_renderer_->render(*scene_, view_for(false), s, &st);
+            show_image(gl_renderer_->render(*scene_, view_for(false), s, &st));
             frame_ms_ = st.total_ms;
             stats_ = st;
             shown_generation_ = generation_;
             shown_preview_ = preview;  // re-rendered on release when it was one
-            image_texture_ = gl::upload_image(image_);
         } catch (const std::exception& e) {
             show_error(e.what());
         }
@@ -384,12 +390,11 @@ void Viewer::frame() {
         if (!r->error.empty()) {
             show_error(r->error);
         } else if (r->generation >= shown_generation_) {
-            image_ = std::move(r->image);
+            show_image(std::move(r->image));
             frame_ms_ = r->stats.total_ms;
             stats_ = r->stats;
             shown_generation_ = r->generation;
             shown_preview_ = r->preview;
-            image_texture_ = gl::upload_image(image_);
         }
     }
     ImGui_ImplOpenGL2_NewFrame();

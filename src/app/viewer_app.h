@@ -103,7 +103,10 @@ class Viewer {
     bool shown_preview_ = false, dirty_ = true;
     std::unique_ptr<Renderer> gl_renderer_;  // GL renderers draw on the UI thread
     std::string gl_renderer_name_;
-    Image image_;  // what is shown
+    // The renderers render at neutral brightness (raw_image_); what is shown is that image
+    // scaled by the brightness (apply_brightness), so + and - need no new frame.
+    Image raw_image_, image_;
+    void show_image(Image raw);  // raw_image_ = raw, image_ and its texture from it
     gl::Texture image_texture_;
     double frame_ms_ = 0;
     RenderStats stats_;  // of the image shown

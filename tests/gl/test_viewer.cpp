@@ -252,6 +252,25 @@ TEST(Viewer, TextureStacksAreNotReclassifiedWhileDragging) {
     EXPECT_GT(std::stoll(done["texture_bytes_built"]), 0) << "re-classified on release";
 }
 
+TEST(Viewer, BrightnessScalesTheShownImageWithoutANewFrame) {
+    if (!have_display()) GTEST_SKIP() << "no DISPLAY (scripts/test runs this under xvfb-run)";
+    TempDir dir;
+    const auto f = [&](const std::string& n) { return dir.file(n); };
+    const RunResult r = run_script(dir, "renderer raycast-2\nwait\nstats " + f("a.txt") +
+                                            "\nscreenshot " + f("a.png") +
+                                            "\nkey minus\nkey "
+                                            "minus\nwait\nstats " +
+                                            f("b.txt") + "\nscreenshot " + f("b.png") + "\nquit\n");
+    ASSERT_EQ(r.status, 0) << r.output;
+    // The same frame (its statistics to the digit), shown at 108 / 128.
+    EXPECT_EQ(read_stats(f("a.txt")), read_stats(f("b.txt")));
+    const Image a = read_image(f("a.png")), b = read_image(f("b.png"));
+    double sa = 0, sb = 0;
+    for (size_t i = 0; i < a.rgba.size(); i += 4)
+        for (int c = 0; c < 3; ++c) sa += a.rgba[i + c], sb += b.rgba[i + c];
+    EXPECT_NEAR(sb / sa, 108.0 / 128.0, 0.02);
+}
+
 TEST(Preferences, RoundTripAndDefaultsForBadLines) {
     TempDir dir;
     app::Preferences p;
