@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <memory>
 
 #include "classify/optics.h"
 #include "core/error.h"
@@ -109,7 +110,9 @@ TEST(CpuRender, IsosurfaceHitOnASphereLiesOnTheRadius) {
                 v.voxels<float>()[v.index(i, j, k)] =
                     float(std::sqrt((i - c) * (i - c) + (j - c) * (j - c) + (k - c) * (k - c)));
     v.update_value_range();  // 0 .. max distance
-    const Scene scene = prepare_scene(v, TransferFunction{}, {true, 8, nullptr});
+    SceneOptions with_gradients;
+    with_gradients.need_gradients = true;
+    const Scene scene = prepare_scene(v, TransferFunction{}, with_gradients);
     RenderSettings s;
     s.isovalue = (radius - v.value_min()) / (v.value_max() - v.value_min());
     const Vec3 centre{c, c, c};
@@ -184,6 +187,43 @@ TEST(CpuRender, ImagesDoNotDependOnTheThreadCount) {
         EXPECT_EQ(std::memcmp(one.rgba.data(), two.rgba.data(), one.rgba.size() * sizeof(float)), 0)
             << name;
     }
+}
+
+TEST(CpuRender, ANewTfReusesTheBricksOfThePreviousScene) {
+    const Volume v = make_sphere({40, 36, 32}, VoxelType::UInt8, 10, 200, 0, 2);
+    TransferFunction a, b;
+    a.items = {box_item(0.3, 1.0, {0.4f, 0.3f, 0.2f}, 0.6, {0.6f, 0.6f, 0.6f})};
+    b.items = {box_item(0.5, 1.0, {0.1f, 0.3f, 0.5f}, 0.9, {0.6f, 0.6f, 0.6f})};
+    SceneOptions so;
+    so.need_gradients = true;
+    const auto first = std::make_shared<const Scene>(prepare_scene(v, a, so));
+    // The viewer's path: the same gradients and the previous scene.
+    so.gradients = first->gradients;
+    so.previous = first;
+    const Scene second = prepare_scene(v, b, so);
+    EXPECT_EQ(second.gradients, first->gradients);
+    EXPECT_EQ(second.bricks, first->bricks) << "the TF does not change the bricks";
+    // The same as built afresh: visibility and leaps, and so the image.
+    SceneOptions fresh_options;
+    fresh_options.need_gradients = true;
+    const Scene fresh = prepare_scene(v, b, fresh_options);
+    EXPECT_EQ(second.brick_visible, fresh.brick_visible);
+    EXPECT_EQ(second.brick_leap, fresh.brick_leap);
+    // Other gradients (another filter) or another brick size: new bricks.
+    SceneOptions other = so;
+    other.gradient_filter = GradientFilter::FourthOrder;
+    EXPECT_NE(prepare_scene(v, b, other).bricks, first->bricks);
+    other = so;
+    other.brick_size = 4;
+    EXPECT_NE(prepare_scene(v, b, other).bricks, first->bricks);
+    // A previous scene without gradients cannot give gradient ranges to one that has them.
+    TransferFunction unlit;  // emission and absorption only: no gradients needed
+    unlit.items = {box_item(0.3, 1.0, {0.4f, 0.3f, 0.2f}, 0.6)};
+    const auto plain = std::make_shared<const Scene>(prepare_scene(v, unlit));
+    ASSERT_EQ(plain->gradients, nullptr);
+    other = so;
+    other.previous = plain;
+    EXPECT_NE(prepare_scene(v, b, other).bricks, plain->bricks);
 }
 
 TEST(CpuRender, SkippingChangesTheWorkNotTheImage) {

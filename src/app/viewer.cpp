@@ -146,6 +146,7 @@ void Viewer::set_tf(TransferFunction tf) {
     so.need_gradients = true;  // iso and first-hit shade; the gradients exist anyway
     so.gradients = gradients_;
     so.gradient_filter = prefs_.gradient_filter;
+    so.previous = scene_;  // its bricks, when only the classification changes
     scene_ = std::make_shared<const Scene>(prepare_scene(*volume_, tf, so));
     tf_ = std::move(tf);
     edited_tf_ = tf_;

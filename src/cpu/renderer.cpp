@@ -101,8 +101,14 @@ Scene prepare_scene(const Volume& volume, TransferFunction tf, const SceneOption
             scene.gradients =
                 std::make_shared<GradientField>(compute_gradients(volume, options.gradient_filter));
     }
-    scene.bricks = std::make_shared<BrickGrid>(
-        build_bricks(volume, scene.gradients.get(), options.brick_size));
+    const Scene* prev = options.previous.get();
+    if (prev && prev->volume == &volume && prev->bricks &&
+        prev->bricks->brick_size() == options.brick_size &&
+        (!scene.gradients || (prev->bricks->has_gradients() && prev->gradients == scene.gradients)))
+        scene.bricks = prev->bricks;
+    else
+        scene.bricks = std::make_shared<BrickGrid>(
+            build_bricks(volume, scene.gradients.get(), options.brick_size));
     const Visibility& vis = classification->visibility();
     const double inv_g = scene.gradients && scene.gradients->max_length > 0
                              ? 1.0 / scene.gradients->max_length

@@ -154,6 +154,11 @@ struct SceneOptions {
     std::shared_ptr<const GradientField> gradients;
     // How the voxel gradients are estimated (core/gradient.h), when they are needed.
     GradientFilter gradient_filter = GradientFilter::Central;
+    // An earlier scene of the same volume: its bricks (which do not depend on the TF) are
+    // reused when their size matches and their gradient ranges come from the gradients this
+    // scene uses (the same field: it holds them alive, so the pointers cannot be reused), or
+    // when this scene uses none.
+    std::shared_ptr<const Scene> previous;
 };
 
 // Builds the scene's derived fields for a transfer function: gradients only when the TF
