@@ -134,6 +134,42 @@ TEST(ClassifyMaterialTable, MatchesExactEvaluationAtBinCentres) {
     EXPECT_EQ(default_density_bins(flat, 8), 256);
 }
 
+TEST(ClassifyModel, ACurveOfManyPointsEvaluatesAsItsFewPointTwin) {
+    // The hat 0 at 0.3, 0.8 at 0.5, 0 at 0.7, once as 3 points and once sampled at 20001
+    // points on it (and zero outside): the binary searches over the points find the same
+    // segment a linear scan would, so both classify alike.
+    TfItem few, many;
+    CurveItem a, b;
+    a.points = {CurvePoint{0.3, {1, 1, 1}, 0}, CurvePoint{0.5, {1, 1, 1}, 0.8},
+                CurvePoint{0.7, {1, 1, 1}, 0}};
+    const auto hat = [](double d) {
+        return d <= 0.3 || d >= 0.7 ? 0.0 : 0.8 * (1 - std::fabs(d - 0.5) / 0.2);
+    };
+    const int n = 20001;
+    for (int i = 0; i < n; ++i) {
+        const double d = double(i) / (n - 1);
+        b.points.push_back(CurvePoint{d, {1, 1, 1}, hat(d)});
+    }
+    few.shape = a;
+    many.shape = b;
+    TransferFunction tf_few, tf_many;
+    tf_few.items = {few};
+    tf_many.items = {many};
+    for (int i = 0; i <= 1000; ++i) {
+        const double d = i / 1000.0;
+        EXPECT_NEAR(tf_many.evaluate(d, 0.5, 1.0).tau, tf_few.evaluate(d, 0.5, 1.0).tau, 1e-4)
+            << d;
+    }
+    const Visibility vf(tf_few), vm(tf_many);
+    for (int i = 0; i < 100; ++i) {
+        const float d0 = float(i) / 100.0f, d1 = d0 + 0.01f;
+        EXPECT_EQ(vm.any_visible(d0, d1, 0.0f, 1.0f), vf.any_visible(d0, d1, 0.0f, 1.0f)) << d0;
+    }
+    EXPECT_EQ(b.first_at_or_above(-1.0), 0u);
+    EXPECT_EQ(b.first_at_or_above(0.5), size_t(n / 2));
+    EXPECT_EQ(b.first_at_or_above(2.0), size_t(n));
+}
+
 TEST(ClassifyVisibility, RectangleQueries) {
     TransferFunction tf;
     tf.items = {box(0.30, 0.301, 0.5, 0.6, 0.0f, 1.0),  // narrow, between bin centres

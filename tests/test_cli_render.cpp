@@ -40,9 +40,9 @@ TEST(CliRender, RendersAnImageAndStats) {
     for (size_t i = 3; i < img.rgba.size(); i += 4) alpha += img.rgba[i];
     EXPECT_GT(alpha, 1.0) << "the head must show";
     const std::string json = read_text(dir.file("s.json"));
-    for (const char* key :
-         {"\"renderer\": \"raycast-1\"", "\"setup_ms\"", "\"frames\"", "\"azimuth\"", "\"ms\"",
-          "\"samples\"", "\"bricks_skipped\"", "\"rays_terminated\""})
+    for (const char* key : {"\"renderer\": \"raycast-1\"", "\"setup_ms\"", "\"frames\"",
+                            "\"azimuth\"", "\"ms\"", "\"samples\"", "\"bricks_skipped\"",
+                            "\"rays_terminated\"", "\"width\": 40", "\"height\": 30"})
         EXPECT_NE(json.find(key), std::string::npos) << key << "\n" << json;
 }
 
@@ -95,6 +95,16 @@ TEST(CliRender, BadOptionsExitWith2) {
                                                                    << unknown.output;
     EXPECT_EQ(run_vvis("render " + kSample + out + " --step 0").status, 2);
     EXPECT_EQ(run_vvis("render " + kSample + out + " --size 0x10").status, 2);
+    // Sizes that wrapped around in a 32-bit int, and signs.
+    for (const char* size : {"4294967360x64", "64x4294967312", "+64x64", "64x64x", "64 x64"}) {
+        const test::RunResult r = run_vvis("render " + kSample + out + " --size '" + size + "'");
+        EXPECT_EQ(r.status, 2) << size << "\n" << r.output;
+        EXPECT_NE(r.output.find("--size"), std::string::npos) << r.output;
+    }
+    // A step so small that a ray would take hours (or not move): the smallest one is named.
+    const test::RunResult tiny = run_vvis("render " + kSample + out + " --size 8x8 --step 1e-12");
+    EXPECT_EQ(tiny.status, 2) << tiny.output;
+    EXPECT_NE(tiny.output.find("smallest step"), std::string::npos) << tiny.output;
     EXPECT_EQ(run_vvis("render " + kSample + out + " --interp sinc").status, 2);
     EXPECT_EQ(run_vvis("render " + kSample + " -o " + q(dir.file("x.jpg"))).status, 2);
     const test::RunResult gl = run_vvis("render " + kSample + out + " --backend directx");

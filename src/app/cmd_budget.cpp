@@ -49,7 +49,8 @@ double median(std::vector<double> v) {
 void run(const BudgetOptions& o) {
     int width = 0, height = 0;
     parse_image_size(o.size, "--size", &width, &height);
-    if (!(o.budget_mib > 0)) throw InputError("command line", "--budget", "needs MiB > 0");
+    if (!(o.budget_mib > 0 && o.budget_mib <= 1e9))  // 1e9 MiB: bytes still fit in int64
+        throw InputError("command line", "--budget", "needs 0 < MiB <= 1e9");
     if (o.views < 1 || o.views > 64) throw InputError("command line", "--views", "needs 1..64");
     const Volume v = read_volume(o.files, to_read_options(o.input));
     TransferFunction tf =

@@ -71,8 +71,11 @@ void write_stats(const std::string& path, const RenderOptions& o, double setup_m
                  const std::vector<std::pair<double, RenderStats>>& frames) {
     std::string j = "{\n  \"renderer\": \"" + o.renderer + "\",\n";
     char buf[512];
-    std::snprintf(buf, sizeof buf, "  \"setup_ms\": %.3f,\n  \"width\": %s,\n  \"frames\": [\n",
-                  setup_ms, o.size.substr(0, o.size.find('x')).c_str());
+    int width = 0, height = 0;
+    parse_image_size(o.size, "--size", &width, &height);  // validated before rendering
+    std::snprintf(buf, sizeof buf,
+                  "  \"setup_ms\": %.3f,\n  \"width\": %d,\n  \"height\": %d,\n  \"frames\": [\n",
+                  setup_ms, width, height);
     j += buf;
     for (size_t i = 0; i < frames.size(); ++i) {
         const RenderStats& s = frames[i].second;
@@ -268,7 +271,8 @@ void add_render_command(CLI::App& app) {
     cmd->add_option("--backend", o->backend,
                     "cpu, egl (hardware device, else surfaceless), egl-surfaceless, egl-device, "
                     "osmesa; default: cpu for CPU renderers, egl for GL ones");
-    cmd->add_option("--device", o->device, "egl-device: EGL device index (default 0)");
+    cmd->add_option("--device", o->device, "egl-device: EGL device index (default 0)")
+        ->check(CLI::NonNegativeNumber);
     cmd->add_option("--texture-size", o->texture_size,
                     "texture renderers: slice texture size, a power of two (default: fits the "
                     "volume)");

@@ -39,9 +39,22 @@ Spacing parse_spacing(const std::string& text, const std::string& field) {
 }
 
 void parse_image_size(const std::string& text, const std::string& field, int* width, int* height) {
-    char rest = 0;
-    if (std::sscanf(text.c_str(), "%dx%d%c", width, height, &rest) != 2 || *width < 1 ||
-        *height < 1 || *width > 16384 || *height > 16384)
+    // Digits, 'x', digits: no signs, spaces or leading zeros' octal surprises; each side read
+    // with a bound before it can overflow (sscanf's %d wrapped 4294967360 to 64).
+    const auto side = [&](size_t* at, int* out) {
+        long long v = 0;
+        const size_t start = *at;
+        while (*at < text.size() && text[*at] >= '0' && text[*at] <= '9') {
+            v = v * 10 + (text[*at] - '0');
+            if (v > 16384) return false;
+            ++*at;
+        }
+        *out = int(v);
+        return *at > start && v >= 1;
+    };
+    size_t at = 0;
+    if (!side(&at, width) || at >= text.size() || text[at] != 'x' || !side(&++at, height) ||
+        at != text.size())
         throw InputError("command line", field,
                          "needs WxH with 1 <= W, H <= 16384, got '" + text + "'");
 }

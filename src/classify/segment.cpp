@@ -98,8 +98,14 @@ RgbaD SegmentIntegrator::integrate(const SegmentSample& f, const SegmentSample& 
         add_cut(ranges[i].hi);
         if (const auto* c = std::get_if<CurveItem>(&enabled_[i]->shape)) {
             const double dd = double(b.density) - f.density;
-            if (dd != 0)
-                for (const CurvePoint& p : c->points) add_cut((p.density - f.density) / dd);
+            // The curve's points between the two densities (the others cut outside [0, 1]).
+            if (dd != 0) {
+                const double lo = std::min(double(f.density), double(b.density)),
+                             hi = std::max(double(f.density), double(b.density));
+                for (size_t k = c->first_at_or_above(lo);
+                     k < c->points.size() && c->points[k].density <= hi; ++k)
+                    add_cut((c->points[k].density - f.density) / dd);
+            }
         }
     }
     RgbaD out;

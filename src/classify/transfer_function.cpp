@@ -60,6 +60,12 @@ static Material weighted_material(double opacity, const Rgb& color, const Shadin
     return m;
 }
 
+size_t CurveItem::first_at_or_above(double d) const {
+    return size_t(std::lower_bound(points.begin(), points.end(), d,
+                                   [](const CurvePoint& p, double x) { return p.density < x; }) -
+                  points.begin());
+}
+
 static void curve_at(const CurveItem& c, double density, Rgb* color, double* opacity) {
     const auto& p = c.points;
     if (density <= p.front().density) {
@@ -67,7 +73,8 @@ static void curve_at(const CurveItem& c, double density, Rgb* color, double* opa
         *opacity = p.front().opacity;
         return;
     }
-    for (size_t i = 1; i < p.size(); ++i) {
+    // The segment [i - 1, i] with p[i - 1] < density <= p[i] (i >= 1 here).
+    for (size_t i = c.first_at_or_above(density); i < p.size(); ++i) {
         if (density <= p[i].density) {
             const double span = p[i].density - p[i - 1].density;
             const double t = span > 0 ? (density - p[i - 1].density) / span : 1.0;

@@ -54,6 +54,9 @@ struct CurveItem {
     std::vector<CurvePoint> points;  // sorted by density, at least one
     Shading shading;
     bool operator==(const CurveItem& o) const;
+    // The first point whose density is >= d (points.size() when none): a binary search, so
+    // a curve of 10^6 points costs a classification of a few ms, not minutes.
+    size_t first_at_or_above(double d) const;
 };
 
 // Kniss-style triangle: apex at `density` on the gradient axis (gradient 0), half-width

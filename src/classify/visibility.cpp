@@ -21,10 +21,11 @@ bool item_meets_cell(const TfItem& item, double d0, double d1, double g0, double
         // Visible where the piecewise-linear opacity is positive (or colour with ambient).
         const auto& p = c->points;
         if (p.size() == 1) return p[0].opacity > 0 && p[0].density >= d0 && p[0].density <= d1;
-        for (size_t k = 1; k < p.size(); ++k) {
-            if (p[k - 1].opacity <= 0 && p[k].opacity <= 0) continue;
-            if (p[k - 1].density <= d1 && p[k].density >= d0) return true;
-        }
+        // Segments [k - 1, k] meeting [d0, d1]: from the first with p[k] >= d0 while
+        // p[k - 1] <= d1 (a binary search, then only the segments inside the cell).
+        for (size_t k = std::max<size_t>(1, c->first_at_or_above(d0));
+             k < p.size() && p[k - 1].density <= d1; ++k)
+            if (p[k - 1].opacity > 0 || p[k].opacity > 0) return true;
         return false;
     }
     const auto& t = std::get<TriangleItem>(item.shape);

@@ -51,8 +51,11 @@ struct RayFrame {
     Vec3 light, half;             // unit vectors, towards the light
 };
 
+// Throws InputError ("settings", "step") when step_world would give more than
+// kMaxSamplesPerRay samples along the volume's diagonal.
 RayFrame make_frame(const Scene& scene, const View& view, const RenderSettings& settings,
                     double step_world);
+constexpr double kMaxSamplesPerRay = 1 << 24;
 
 // The world length of one step of the settings (step in units of the X spacing).
 inline double step_length(const Scene& scene, const RenderSettings& settings) {

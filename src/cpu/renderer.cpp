@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "core/error.h"
 #include "cpu/raycast.h"
@@ -183,6 +184,20 @@ RayFrame make_frame(const Scene& scene, const View& view, const RenderSettings& 
     const Spacing s = v.spacing();
     const double extent = std::max({double(d.x) * s.x, double(d.y) * s.y, double(d.z) * s.z});
     f.camera = make_camera(view, scene.box_max, extent);
+    // A ray crosses at most the box's diagonal. A step that divides it into more than
+    // kMaxSamplesPerRay samples would run for hours (and below ~1e-16 of the positions it
+    // would not move a sample at all): an input error that names the smallest step.
+    const double diagonal =
+        std::sqrt(scene.box_max[0] * scene.box_max[0] + scene.box_max[1] * scene.box_max[1] +
+                  scene.box_max[2] * scene.box_max[2]);
+    if (!(step_world > 0) || diagonal / step_world > kMaxSamplesPerRay) {
+        char text[200];
+        std::snprintf(text, sizeof text,
+                      "gives %.3g samples along the volume's diagonal, more than %.3g; the "
+                      "smallest step for this volume is %.3g (in units of the X spacing)",
+                      diagonal / step_world, kMaxSamplesPerRay, diagonal / kMaxSamplesPerRay / s.x);
+        throw InputError("settings", "step", text);
+    }
     f.step = step_world;
     f.spacing[0] = s.x;
     f.spacing[1] = s.y;

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "core/error.h"
 #include "gl/platforms.h"
 
 namespace vvis::gl {
@@ -121,10 +122,15 @@ std::unique_ptr<Context> surfaceless() {
 
 std::unique_ptr<Context> device(const std::vector<EGLDeviceEXT>& devices, int index) {
     if (devices.empty())
-        throw std::runtime_error("egl-device: no EGL devices (eglQueryDevicesEXT)");
+        throw InputError("command line", "--backend",
+                         "egl-device: this machine has no EGL devices (eglQueryDevicesEXT); use "
+                         "egl-surfaceless or osmesa");
     if (index < 0 || size_t(index) >= devices.size())
-        throw std::runtime_error("egl-device: device " + std::to_string(index) + " of " +
-                                 std::to_string(devices.size()) + " does not exist");
+        throw InputError("command line", "--device",
+                         "egl-device: device " + std::to_string(index) + " of " +
+                             std::to_string(devices.size()) +
+                             " does not exist (the devices are 0.." +
+                             std::to_string(devices.size() - 1) + ")");
     const EGLDisplay d = platform_display(EGL_PLATFORM_DEVICE_EXT, devices[size_t(index)]);
     if (d == EGL_NO_DISPLAY) throw std::runtime_error("egl-device: no display for the device");
     return std::make_unique<EglContext>(d, "egl-device");

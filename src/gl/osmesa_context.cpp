@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "core/error.h"
 #include "gl/gl.h"
 #include "gl/platforms.h"
 
@@ -98,7 +99,8 @@ std::unique_ptr<Context> create_headless_context(const std::string& backend, int
     if (backend == "osmesa") return make_osmesa_context();
     std::string known;
     for (const std::string& b : headless_backends()) known += (known.empty() ? "" : ", ") + b;
-    throw std::runtime_error("unknown GL backend '" + backend + "' (known: " + known + ")");
+    throw InputError("command line", "--backend",
+                     "unknown GL back end '" + backend + "' (known: " + known + ")");
 }
 
 }  // namespace vvis::gl

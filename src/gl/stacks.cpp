@@ -5,9 +5,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <numeric>
 
 #include "core/error.h"
+#include "core/memory.h"
 
 namespace vvis::gl {
 
@@ -44,12 +46,24 @@ Framebuffer& StackRenderer::framebuffer(int slot, int width, int height) {
     return *f;
 }
 
-void StackRenderer::check_limits(const StackGeometry& g) const {
+void StackRenderer::check_limits(const StackGeometry& g, int texel_bytes,
+                                 int scratch_floats) const {
     const int limit = context_->info().max_texture_size;
     if (limit > 0 && std::max(g.size_u, g.size_v) > limit)
         throw InputError("settings", "texture-size",
                          std::to_string(std::max(g.size_u, g.size_v)) +
                              " exceeds this GL's MAX_TEXTURE_SIZE " + std::to_string(limit));
+    const double texels = double(g.size_u) * double(g.size_v);
+    const double bytes = texels * (double(g.slices) * texel_bytes + 4.0 * scratch_floats);
+    const double available = double(available_memory_bytes());
+    if (bytes > 0.5 * available) {
+        char text[300];
+        std::snprintf(text, sizeof text,
+                      "a stack of %d slices of %d x %d texels needs %.3g GiB, more than half of "
+                      "the %.3g GiB of memory available: lower --texture-size or --slices",
+                      g.slices, g.size_u, g.size_v, bytes / 1073741824.0, available / 1073741824.0);
+        throw InputError("settings", "texture-size", text);
+    }
 }
 
 std::vector<int> StackRenderer::back_to_front(const StackGeometry& g, const Camera& camera) {

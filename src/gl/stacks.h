@@ -58,7 +58,11 @@ class StackRenderer : public Renderer {
     // Uploads T_u x T_v texels of `channels` floats into texture t (linear, clamped).
     static void upload_slice(GLuint t, const StackGeometry& g, GLenum internal_format,
                              GLenum format, const float* data);
-    void check_limits(const StackGeometry& g) const;
+    // The GL's texture size limit, and memory: a stack of g.slices textures of
+    // texel_bytes per texel, with one slice of scratch_floats floats per texel on the CPU,
+    // must fit in half the memory available (core/memory.h), else an InputError naming
+    // texture-size and slices (a 16384^2 request would otherwise take hours and all memory).
+    void check_limits(const StackGeometry& g, int texel_bytes, int scratch_floats) const;
 
     std::shared_ptr<Context> context_;
 

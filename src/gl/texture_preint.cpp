@@ -52,7 +52,7 @@ class PreintRenderer : public StackRenderer {
     void prepare(const Scene& scene, const Camera& camera, const RenderSettings& s, int axis,
                  RenderStats* stats) override {
         const StackGeometry g = stack_geometry(scene, axis, s.textures.size, s.textures.slices);
-        check_limits(g);
+        check_limits(g, 6, 3);  // RGB16 (lit) or luminance16, three floats a texel to build
         const bool lit = scene.classification->needs_normals();
         const Vec3 light = camera.light();
         auto& st = stacks_[size_t(axis)];

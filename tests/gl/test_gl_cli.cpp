@@ -67,6 +67,19 @@ TEST(GlCli, BadBackendsAndTextureSettingsAreInputErrors) {
     r = run_vvis("render " + kSample + " --renderer texture --texture-format rgb5" + out);
     EXPECT_EQ(r.status, 2);
     EXPECT_NE(r.output.find("texture-format"), std::string::npos) << r.output;
+    // A stack that cannot fit in memory is refused before anything is allocated (this took
+    // all memory and hours before).
+    r = run_vvis("render " + kSample + " --renderer texture --texture-size 16384" + out);
+    EXPECT_EQ(r.status, 2);
+    EXPECT_NE(r.output.find("lower --texture-size or --slices"), std::string::npos) << r.output;
+    r = run_vvis("render " + kSample + " --renderer texture --backend egl-device --device 99" +
+                 out);
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_EQ(run_vvis("render " + kSample + " --renderer texture --device -1" + out).status, 2);
+    r = run_vvis("budget " + kSample + " --budget 1 --backend bogus --size 16x16");
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_NE(r.output.find("--backend"), std::string::npos) << r.output;
+    EXPECT_EQ(run_vvis("budget " + kSample + " --budget 1e30").status, 2);
 }
 
 TEST(GlCli, BudgetPrintsThePlansAndPicksOneWithinTheBudget) {
