@@ -317,6 +317,44 @@ TEST(Cli, ConvertRefusesToOverwriteItsInput) {
     EXPECT_EQ(link.status, 2) << link.output;
     EXPECT_NE(link.output.find("is also an input"), std::string::npos) << link.output;
     EXPECT_EQ(file_bytes(dir.file("n.nrrd")), before) << "the input stays as it was";
+    // A detached header's data file: n.nhdr keeps its voxels in n.raw, which n.mhd (or
+    // n.dat) would write its own data to.
+    ASSERT_EQ(
+        run_vvis("convert " + quoted(dir.file("n.nrrd")) + " -o " + quoted(dir.file("n.nhdr")))
+            .status,
+        0);
+    const std::string raw = file_bytes(dir.file("n.raw"));
+    for (const char* out : {"n.mhd", "n.dat"}) {
+        const test::RunResult d =
+            run_vvis("convert " + quoted(dir.file("n.nhdr")) + " -o " + quoted(dir.file(out)));
+        EXPECT_EQ(d.status, 2) << out << "\n" << d.output;
+        EXPECT_NE(d.output.find("n.raw"), std::string::npos) << d.output;
+    }
+    EXPECT_EQ(file_bytes(dir.file("n.raw")), raw) << "the data file stays as it was";
+}
+
+TEST(Cli, NoOutputReplacesAnInputOrAnotherOutput) {
+    TempDir dir;
+    for (const char* f : {"brainsmall.dat", "brainsmall.raw"})
+        std::filesystem::copy_file(test::source_path(std::string("data/") + f), dir.file(f));
+    const std::string in = quoted(dir.file("brainsmall.dat"));
+    const std::string raw = file_bytes(dir.file("brainsmall.raw"));
+    const auto refused = [&](const std::string& args, const std::string& field) {
+        const test::RunResult r = run_vvis(args);
+        EXPECT_EQ(r.status, 2) << args << "\n" << r.output;
+        EXPECT_NE(r.output.find(field), std::string::npos) << args << "\n" << r.output;
+    };
+    const std::string png = " -o " + quoted(dir.file("a.png")) + " --size 8x8";
+    refused("render " + in + png + " --stats " + quoted(dir.file("brainsmall.raw")), "--stats");
+    refused("render " + in + png + " --stats " + quoted(dir.file("a.png")), "--stats");
+    refused("render " + in + " -o " + quoted(dir.path() + "/./brainsmall.dat") + " --size 8x8",
+            "--output");
+    refused("tf suggest " + in + " --write-tf " + quoted(dir.file("brainsmall.raw")), "--write-tf");
+    refused("histogram " + in + " -o " + quoted(dir.file("h.csv")) + " --csv " +
+                quoted(dir.file("h.csv")),
+            "--csv");
+    EXPECT_EQ(file_bytes(dir.file("brainsmall.raw")), raw) << "the voxels stay as they were";
+    EXPECT_EQ(run_vvis("render " + in + png + " --stats " + quoted(dir.file("s.json"))).status, 0);
 }
 
 }  // namespace

@@ -53,6 +53,12 @@ void run(const BudgetOptions& o) {
         throw InputError("command line", "--budget", "needs 0 < MiB <= 1e9");
     if (o.views < 1 || o.views > 64) throw InputError("command line", "--views", "needs 1..64");
     const Volume v = read_volume(o.files, to_read_options(o.input));
+    {
+        std::vector<std::string> inputs = v.files;
+        inputs.insert(inputs.end(), o.files.begin(), o.files.end());
+        if (!o.tf.empty()) inputs.push_back(o.tf);
+        check_outputs(inputs, {{o.csv, "--csv"}, {o.md, "--md"}});
+    }
     TransferFunction tf =
         o.tf.empty() ? automatic_transfer_function(v) : load_transfer_function(o.tf);
     const Scene scene = prepare_scene(v, std::move(tf));

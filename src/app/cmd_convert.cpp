@@ -28,7 +28,7 @@ void add_convert_command(CLI::App& app) {
         ->check(CLI::Range(1, 16));
     add_input_options(*cmd, *input);
     cmd->callback([=]() {
-        check_output_is_not_an_input(*files, *out, "--output");
+        check_outputs(*files, {{*out, "--output"}});
         const auto t0 = std::chrono::steady_clock::now();
         Volume v = read_volume(*files, to_read_options(*input));
         for (const VolumeNote& n : v.notes)

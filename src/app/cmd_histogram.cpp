@@ -44,6 +44,9 @@ void add_histogram_command(CLI::App& app) {
             throw InputError(*csv, "--csv", "needs a .csv file name");
         const GradientFilter filter = parse_gradient_option(*gradient);
         const Volume v = read_volume(*files, to_read_options(*input));
+        std::vector<std::string> inputs = v.files;
+        inputs.insert(inputs.end(), files->begin(), files->end());
+        check_outputs(inputs, {{*out, "--output"}, {*csv, "--csv"}});
         if (*two_d) {
             const GradientField g = compute_gradients(v, filter);
             const Histogram2D h = compute_histogram_2d(v, g, *bins, *bins);

@@ -174,6 +174,16 @@ void run(const RenderOptions& o) {
 
     const auto t0 = std::chrono::steady_clock::now();
     const Volume v = read_volume(o.files, to_read_options(o.input));
+    {  // No output onto an input (the volume's data files and slices, the TF) or another one.
+        std::vector<std::string> inputs = v.files;
+        inputs.insert(inputs.end(), o.files.begin(), o.files.end());
+        if (!o.tf.empty()) inputs.push_back(o.tf);
+        std::vector<OutputFile> outputs;
+        for (int f = 0; f < std::max(1, o.turntable); ++f)
+            outputs.push_back({o.turntable > 0 ? frame_path(o.out, f) : o.out, "--output"});
+        outputs.push_back({o.stats, "--stats"});
+        check_outputs(inputs, outputs);
+    }
     TransferFunction tf =
         o.tf.empty() ? automatic_transfer_function(v) : load_transfer_function(o.tf);
     const bool uses_values = o.renderer == "iso" || o.renderer == "first-hit";

@@ -89,6 +89,9 @@ void add_tf_command(CLI::App& app) {
     add_input_options(*suggest, *input);
     suggest->callback([=]() {
         const Volume v = read_volume(*files, to_read_options(*input));
+        std::vector<std::string> inputs = v.files;
+        inputs.insert(inputs.end(), files->begin(), files->end());
+        check_outputs(inputs, {{*write_tf, "--write-tf"}});
         const std::vector<IsovalueSuggestion> s = suggest_isovalues(v, *count, *bins);
         std::printf("rank  isovalue (data units)  stored value  density  score\n");
         for (size_t i = 0; i < s.size(); ++i)

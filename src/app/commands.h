@@ -35,11 +35,14 @@ Spacing parse_spacing(const std::string& text, const std::string& field);
 
 std::string human_bytes(double bytes);
 
-// An InputError naming `output` and `field` when output is one of the inputs, by name or as
-// the same file under another name (a link, "./a.nrrd" for "a.nrrd"): converting onto the
-// input would replace it.
-void check_output_is_not_an_input(const std::vector<std::string>& inputs, const std::string& output,
-                                  const std::string& field);
+// An InputError naming an output and its option when it is one of the inputs (by name, or as
+// the same file under another name: "./a.nrrd", a link; io::same_file) or another output:
+// writing it would replace a file the command read or just wrote. Empty paths are skipped.
+// inputs: the volume's files (Volume::files: data files and slices included) and the TF.
+struct OutputFile {
+    std::string path, field;
+};
+void check_outputs(const std::vector<std::string>& inputs, const std::vector<OutputFile>& outputs);
 
 // The renderer NAME from the registry for a --backend (cmd_render.cpp): "" = CPU renderers
 // on the CPU and GL renderers through EGL; a GL back end with a CPU renderer uploads and

@@ -1,6 +1,4 @@
 #include <cstdio>
-#include <filesystem>
-#include <system_error>
 
 #include "app/commands.h"
 #include "core/error.h"
@@ -68,14 +66,15 @@ GradientFilter parse_gradient_option(const std::string& name) {
     return f;
 }
 
-void check_output_is_not_an_input(const std::vector<std::string>& inputs, const std::string& output,
-                                  const std::string& field) {
-    for (const std::string& in : inputs) {
-        std::error_code ec;
-        if (in == output || std::filesystem::equivalent(in, output, ec))
-            throw InputError(
-                output, field,
-                "is also an input (" + in + "); choose another name so the input stays");
+void check_outputs(const std::vector<std::string>& inputs, const std::vector<OutputFile>& outputs) {
+    for (size_t i = 0; i < outputs.size(); ++i) {
+        if (outputs[i].path.empty()) continue;
+        io::check_not_an_input(outputs[i].path, outputs[i].field, inputs);
+        for (size_t j = 0; j < i; ++j)
+            if (!outputs[j].path.empty() && io::same_file(outputs[i].path, outputs[j].path))
+                throw InputError(
+                    outputs[i].path, outputs[i].field,
+                    "is also where " + outputs[j].field + " goes; give each output its own file");
     }
 }
 

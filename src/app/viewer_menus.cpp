@@ -258,7 +258,7 @@ void Viewer::start_convert() {
     convert_thread_ = std::thread([job, in, out, ro] {
         std::string message;
         try {
-            check_output_is_not_an_input({in}, out, "output");
+            check_outputs({in}, {{out, "output"}});
             const Volume v = read_volume(in, ro);
             write_volume(v, out);
             const Dims d = v.dims();

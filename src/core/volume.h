@@ -110,9 +110,12 @@ class Volume {
         return stored * rescale_slope_ + rescale_intercept_;
     }
 
-    // Where the volume came from: the format name ("dat", "nrrd", ...) and the path.
+    // Where the volume came from: the format name ("dat", "nrrd", ...) and the path; files:
+    // every file the reader read, the header's data files and a series' slices included
+    // (empty for generated volumes), so that no output replaces one of them.
     std::string format;
     std::string source;
+    std::vector<std::string> files;
     // What a reader found worth telling (`vvis info` prints it), in order: DICOM series,
     // orientation and slice spacing, PVM3 description strings. Warnings (uneven DICOM slice
     // spacing) are printed by `vvis convert` too.

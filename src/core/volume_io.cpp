@@ -153,6 +153,8 @@ void write_volume(const Volume& vol, const std::string& path, const WriteOptions
         throw InputError(path, "format",
                          "cannot write this file type; writable formats are " + format_list(true));
     const std::string& name = format->name;
+    // Never onto a file the volume was read from (the writers check their data files too).
+    io::check_not_an_input(path, "output", vol.files);
     if (name == "dat")
         io::write_dat(vol, path);
     else if (name == "fld")

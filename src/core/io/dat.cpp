@@ -189,6 +189,7 @@ Volume read_dat(const std::string& path) {
     vol.update_value_range();
     vol.format = "dat";
     vol.source = path;
+    vol.files = {path, raw};
     return vol;
 }
 
@@ -199,6 +200,7 @@ void write_dat(const Volume& vol, const std::string& path) {
         throw InputError(path, "path",
                          "the header would overwrite its own raw file; "
                          "name the header <name>.dat");
+    check_not_an_input(raw, "ObjectFileName", vol.files);
 
     const Spacing& s = vol.spacing();
     std::string text;

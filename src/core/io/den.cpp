@@ -93,6 +93,7 @@ Volume read_den(const std::string& path) {
     vol.update_value_range();
     vol.format = "den";
     vol.source = path;
+    vol.files = {path};
     return vol;
 }
 

@@ -465,6 +465,7 @@ Volume read_dicom(const std::vector<std::string>& paths, const std::string& seri
     vol.update_value_range();
     vol.format = "dicom";
     vol.source = input.source;
+    for (const SliceHeader& h : slices) vol.files.push_back(h.path);
     vol.notes = std::move(notes);
     return vol;
 }

@@ -207,6 +207,7 @@ Volume read_fld(const std::string& path) {
     vol.update_value_range();
     vol.format = "fld";
     vol.source = path;
+    vol.files = {path};
     return vol;
 }
 

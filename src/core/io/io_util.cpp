@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <memory>
 #include <random>
 
@@ -479,6 +480,26 @@ void write_files_atomic(const std::vector<AtomicFile>& files) {
 
 void write_file_atomic(const std::string& path, const std::function<void(std::FILE*)>& write) {
     write_files_atomic({AtomicFile{path, write}});
+}
+
+bool same_file(const std::string& a, const std::string& b) {
+    if (a == b) return true;
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    if (fs::equivalent(a, b, ec)) return true;
+    const fs::path ca = fs::weakly_canonical(a, ec);
+    if (ec) return false;
+    const fs::path cb = fs::weakly_canonical(b, ec);
+    return !ec && ca == cb;
+}
+
+void check_not_an_input(const std::string& output, const std::string& field,
+                        const std::vector<std::string>& inputs) {
+    for (const std::string& in : inputs)
+        if (same_file(output, in))
+            throw InputError(
+                output, field,
+                "is also an input (" + in + "); choose another name so the input stays");
 }
 
 }  // namespace vvis::io

@@ -140,6 +140,15 @@ std::string resolve_data_file(const std::string& header_path, const std::string&
 // temporary (PATH.tmp-PID-N, never the final name); the next successful save of the same
 // path removes those whose process is gone.
 void write_file_atomic(const std::string& path, const std::function<void(std::FILE*)>& write);
+
+// Whether a and b name the same file: the same text, hard links (std::filesystem::equivalent)
+// or, for files that do not exist yet, the same path once "." and ".." and links in the
+// folders are resolved (weakly_canonical).
+bool same_file(const std::string& a, const std::string& b);
+// An InputError (output, field) when output is one of inputs: writing it would replace a
+// file the data came from (a header's detached data file, a slice of a series, a TF).
+void check_not_an_input(const std::string& output, const std::string& field,
+                        const std::vector<std::string>& inputs);
 // Files that belong together (a header and its data file): every temporary is written and
 // synced first, then they are renamed in order, so a crash can pair a new file with an old
 // one only between two renames (microseconds), not while a large file is being written.

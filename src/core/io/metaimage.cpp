@@ -212,6 +212,8 @@ Volume read_metaimage(const std::string& path) {
     vol.update_value_range();
     vol.format = "metaimage";
     vol.source = path;
+    vol.files = {path};
+    if (data_path != path) vol.files.push_back(data_path);
     return vol;
 }
 
@@ -241,6 +243,7 @@ void write_metaimage(const Volume& vol, const std::string& path) {
         data_path = (has_ext ? path.substr(0, dot) : path) + ".raw";
         if (data_path == path)
             throw InputError(path, "output", "a .mhd header cannot be named like its .raw data");
+        check_not_an_input(data_path, "ElementDataFile", vol.files);
         header += "ElementDataFile = " + basename(data_path) + "\n";
     }
 

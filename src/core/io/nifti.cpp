@@ -222,6 +222,7 @@ Volume read_nifti(const std::string& path) {
     vol.update_value_range();
     vol.format = "nifti";
     vol.source = path;
+    vol.files = {path};
     return vol;
 }
 

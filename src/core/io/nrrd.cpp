@@ -374,6 +374,8 @@ Volume read_nrrd(const std::string& path) {
     vol.update_value_range();
     vol.format = "nrrd";
     vol.source = path;
+    vol.files = {path};
+    if (data_path != path) vol.files.push_back(data_path);
     return vol;
 }
 
@@ -404,6 +406,7 @@ void write_nrrd(const Volume& vol, const std::string& path, bool gzip_encoding) 
     if (detached) {
         const std::string stem = path.substr(0, path.size() - 5);
         const std::string data_path = stem + (gzip_encoding ? ".raw.gz" : ".raw");
+        check_not_an_input(data_path, "data file", vol.files);
         header += "data file: " + basename(data_path) + "\n";
         write_files_atomic(
             {{data_path, [&](std::FILE* f) { write_bytes(f, data, data_bytes, data_path); }},

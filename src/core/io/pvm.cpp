@@ -447,6 +447,7 @@ Volume read_pvm(const std::string& path) {
     vol.update_value_range();
     vol.format = "pvm";
     vol.source = path;
+    vol.files = {path};
     return vol;
 }
 

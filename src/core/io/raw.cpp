@@ -74,6 +74,7 @@ Volume read_raw(const std::string& path, const std::string& description) {
     vol.update_value_range();
     vol.format = "raw";
     vol.source = path;
+    vol.files = {path};
     return vol;
 }
 

@@ -339,6 +339,7 @@ Volume read_tiff_series(const std::vector<std::string>& paths, const Spacing& sp
     vol.update_value_range();
     vol.format = "tiff";
     vol.source = files[0];
+    vol.files = files;
     return vol;
 }
 
