@@ -157,8 +157,7 @@ TEST(ClassifyModel, ACurveOfManyPointsEvaluatesAsItsFewPointTwin) {
     tf_many.items = {many};
     for (int i = 0; i <= 1000; ++i) {
         const double d = i / 1000.0;
-        EXPECT_NEAR(tf_many.evaluate(d, 0.5, 1.0).tau, tf_few.evaluate(d, 0.5, 1.0).tau, 1e-4)
-            << d;
+        EXPECT_NEAR(tf_many.evaluate(d, 0.5, 1.0).tau, tf_few.evaluate(d, 0.5, 1.0).tau, 1e-4) << d;
     }
     const Visibility vf(tf_few), vm(tf_many);
     for (int i = 0; i < 100; ++i) {

@@ -291,11 +291,6 @@ TEST(Cli, TfSuggestFindsBothBoundariesOfNestedSpheres) {
     EXPECT_EQ(run_vvis("tf show " + quoted(dir.file("auto.xml"))).status, 0);
 }
 
-std::string file_bytes(const std::string& path) {
-    std::ifstream f(path, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
-}
-
 TEST(Cli, ConvertRefusesToOverwriteItsInput) {
     TempDir dir;
     ASSERT_EQ(
@@ -307,7 +302,7 @@ TEST(Cli, ConvertRefusesToOverwriteItsInput) {
     EXPECT_EQ(r.status, 2);
     EXPECT_NE(r.output.find("--output"), std::string::npos) << r.output;
     // The same file under another name: a "./" path and a symbolic link.
-    const std::string before = file_bytes(dir.file("n.nrrd"));
+    const std::string before = test::read_text(dir.file("n.nrrd"));
     const test::RunResult dot = run_vvis("convert " + quoted(dir.file("n.nrrd")) + " -o " +
                                          quoted(dir.path() + "/./n.nrrd"));
     EXPECT_EQ(dot.status, 2) << dot.output;
@@ -316,21 +311,45 @@ TEST(Cli, ConvertRefusesToOverwriteItsInput) {
         run_vvis("convert " + quoted(dir.file("n.nrrd")) + " -o " + quoted(dir.file("link.nrrd")));
     EXPECT_EQ(link.status, 2) << link.output;
     EXPECT_NE(link.output.find("is also an input"), std::string::npos) << link.output;
-    EXPECT_EQ(file_bytes(dir.file("n.nrrd")), before) << "the input stays as it was";
+    EXPECT_EQ(test::read_text(dir.file("n.nrrd")), before) << "the input stays as it was";
     // A detached header's data file: n.nhdr keeps its voxels in n.raw, which n.mhd (or
     // n.dat) would write its own data to.
     ASSERT_EQ(
         run_vvis("convert " + quoted(dir.file("n.nrrd")) + " -o " + quoted(dir.file("n.nhdr")))
             .status,
         0);
-    const std::string raw = file_bytes(dir.file("n.raw"));
+    const std::string raw = test::read_text(dir.file("n.raw"));
     for (const char* out : {"n.mhd", "n.dat"}) {
         const test::RunResult d =
             run_vvis("convert " + quoted(dir.file("n.nhdr")) + " -o " + quoted(dir.file(out)));
         EXPECT_EQ(d.status, 2) << out << "\n" << d.output;
         EXPECT_NE(d.output.find("n.raw"), std::string::npos) << d.output;
     }
-    EXPECT_EQ(file_bytes(dir.file("n.raw")), raw) << "the data file stays as it was";
+    EXPECT_EQ(test::read_text(dir.file("n.raw")), raw) << "the data file stays as it was";
+}
+
+TEST(Cli, ConvertSaysWhatAFormatCannotKeep) {
+    TempDir dir;
+    const std::string in = quoted(shared_data("dipy_aniso_brain.mhd"));  // uint16
+    const auto convert = [&](const std::string& out, const std::string& extra) {
+        return run_vvis("convert " + in + " -o " + quoted(dir.file(out)) + extra);
+    };
+    test::RunResult r = convert("a.mhd", " --bits 12");
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_NE(r.output.find("no place for the bits stored"), std::string::npos) << r.output;
+    r = convert("a.dat", " --gzip");
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_NE(r.output.find("--gzip"), std::string::npos) << r.output;
+    // 12 bits kept by NRRD; NIfTI cannot: written, with a warning.
+    ASSERT_EQ(convert("ct.nrrd", " --bits 12").status, 0);
+    r = run_vvis("convert " + quoted(dir.file("ct.nrrd")) + " -o " + quoted(dir.file("ct.nii")));
+    EXPECT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("warning: "), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("0..4095"), std::string::npos) << r.output;
+    // .fld keeps uint16 (as short, with a comment vvis reads back).
+    ASSERT_EQ(convert("u.fld", "").status, 0);
+    EXPECT_NE(run_vvis("info " + quoted(dir.file("u.fld"))).output.find("uint16 (16 bits"),
+              std::string::npos);
 }
 
 TEST(Cli, NoOutputReplacesAnInputOrAnotherOutput) {
@@ -338,7 +357,7 @@ TEST(Cli, NoOutputReplacesAnInputOrAnotherOutput) {
     for (const char* f : {"brainsmall.dat", "brainsmall.raw"})
         std::filesystem::copy_file(test::source_path(std::string("data/") + f), dir.file(f));
     const std::string in = quoted(dir.file("brainsmall.dat"));
-    const std::string raw = file_bytes(dir.file("brainsmall.raw"));
+    const std::string raw = test::read_text(dir.file("brainsmall.raw"));
     const auto refused = [&](const std::string& args, const std::string& field) {
         const test::RunResult r = run_vvis(args);
         EXPECT_EQ(r.status, 2) << args << "\n" << r.output;
@@ -353,7 +372,7 @@ TEST(Cli, NoOutputReplacesAnInputOrAnotherOutput) {
     refused("histogram " + in + " -o " + quoted(dir.file("h.csv")) + " --csv " +
                 quoted(dir.file("h.csv")),
             "--csv");
-    EXPECT_EQ(file_bytes(dir.file("brainsmall.raw")), raw) << "the voxels stay as they were";
+    EXPECT_EQ(test::read_text(dir.file("brainsmall.raw")), raw) << "the voxels stay as they were";
     EXPECT_EQ(run_vvis("render " + in + png + " --stats " + quoted(dir.file("s.json"))).status, 0);
 }
 

@@ -12,6 +12,7 @@
 namespace vvis {
 namespace {
 
+using test::read_text;
 using test::run_vvis;
 using test::TempDir;
 
@@ -19,13 +20,6 @@ std::string q(const std::string& s) {
     return "'" + s + "'";
 }
 const std::string kSample = "'" + std::string(VVIS_SOURCE_DIR) + "/data/brainsmall.dat'";
-
-std::string read_text(const std::string& path) {
-    std::ifstream f(path);
-    std::stringstream ss;
-    ss << f.rdbuf();
-    return ss.str();
-}
 
 TEST(CliRender, RendersAnImageAndStats) {
     TempDir dir;
@@ -101,6 +95,11 @@ TEST(CliRender, BadOptionsExitWith2) {
         EXPECT_EQ(r.status, 2) << size << "\n" << r.output;
         EXPECT_NE(r.output.find("--size"), std::string::npos) << r.output;
     }
+    // Spacing beyond what float positions resolve (rendered blank before).
+    const test::RunResult tiny_spacing =
+        run_vvis("render " + kSample + out + " --size 8x8 --spacing 1e-40,1e-40,1e-40");
+    EXPECT_EQ(tiny_spacing.status, 2) << tiny_spacing.output;
+    EXPECT_NE(tiny_spacing.output.find("1e-12"), std::string::npos) << tiny_spacing.output;
     // A step so small that a ray would take hours (or not move): the smallest one is named.
     const test::RunResult tiny = run_vvis("render " + kSample + out + " --size 8x8 --step 1e-12");
     EXPECT_EQ(tiny.status, 2) << tiny.output;
@@ -142,7 +141,15 @@ TEST(CliRender, ShearWarpOptions) {
     const test::RunResult other = run_vvis("render " + kSample + " -o " + q(dir.file("mip.png")) +
                                            " --renderer mip --size 16x16 --min-opacity 0.1");
     EXPECT_EQ(other.status, 0) << other.output;
-    EXPECT_NE(other.output.find("renderer mip ignores them"), std::string::npos) << other.output;
+    EXPECT_NE(other.output.find("renderer mip ignores --min-opacity"), std::string::npos)
+        << other.output;
+    // And the settings shearwarp does not take.
+    const test::RunResult sw =
+        run_vvis("render " + kSample + " -o " + q(dir.file("sw.png")) +
+                 " --renderer shearwarp --size 16x16 --step 0.5 --interp cubic --stacks 2");
+    EXPECT_EQ(sw.status, 0) << sw.output;
+    for (const char* w : {"ignores --step", "ignores --interp cubic", "ignores the texture"})
+        EXPECT_NE(sw.output.find(w), std::string::npos) << w << "\n" << sw.output;
 }
 
 // --gradient reaches the scene: fourth-order normals change the lit sample a little; a bad

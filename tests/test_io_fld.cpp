@@ -15,8 +15,10 @@ namespace {
 
 using test::expect_input_error;
 using test::expect_same_volume;
+using test::read_text;
 using test::TempDir;
 using test::write_binary;
+using test::write_text;
 
 void write_fld_file(const std::string& path, const std::string& header,
                     const std::vector<uint8_t>& data) {
@@ -96,17 +98,37 @@ TEST(FldIo, OneSampleAxisWithoutCommentHasSpacingOne) {
     EXPECT_EQ(io::read_fld(dir.file("c.fld")).spacing(), (Spacing{3, 1, 1}));
 }
 
-TEST(FldIo, Uint16IsWrittenAsShortWhenItFits) {
+TEST(FldIo, Uint16IsWrittenAsShortWhenItFitsAndReadBackAsUint16) {
     TempDir dir;
     Volume vol({2, 2, 1}, VoxelType::UInt16, {1, 2, 3});
     const uint16_t values[4] = {0, 1, 32767, 1234};
     std::memcpy(vol.bytes(), values, sizeof values);
     vol.update_value_range();
     io::write_fld(vol, dir.file("u.fld"));
+    // AVS readers see data=short with the same values...
+    const std::string text = read_text(dir.file("u.fld"));
+    EXPECT_NE(text.find("data=short"), std::string::npos);
+    EXPECT_NE(text.find("# vvis uint16: 16"), std::string::npos);
+    // ... vvis reads uint16 with its bits stored, so the densities stay (v / 65535 here,
+    // not over the int16 value range as before).
     const Volume back = io::read_fld(dir.file("u.fld"));
-    EXPECT_EQ(back.type(), VoxelType::Int16);
-    for (int i = 0; i < 4; ++i) EXPECT_EQ(back.voxels<int16_t>()[i], int16_t(values[i]));
+    EXPECT_EQ(back.type(), VoxelType::UInt16);
+    EXPECT_EQ(back.bits_stored(), 16);
+    for (int i = 0; i < 4; ++i) EXPECT_EQ(back.voxels<uint16_t>()[i], values[i]);
+    for (int i = 0; i < 4; ++i) EXPECT_EQ(back.density(size_t(i)), vol.density(size_t(i)));
     EXPECT_EQ(back.spacing(), (Spacing{1, 2, 3}));
+    // 12-bit CT keeps its 12 bits.
+    Volume ct({2, 1, 1}, VoxelType::UInt16);
+    ct.voxels<uint16_t>()[1] = 4095;
+    ct.update_value_range();
+    ct.set_bits_stored(12);
+    io::write_fld(ct, dir.file("ct.fld"));
+    EXPECT_EQ(io::read_fld(dir.file("ct.fld")).bits_stored(), 12);
+    // A comment that lies about the bits is an error, not a wrong density.
+    std::string bad = read_text(dir.file("ct.fld"));
+    bad.replace(bad.find("uint16: 12"), 10, "uint16: 11");
+    write_text(dir.file("bad.fld"), bad);
+    EXPECT_THROW(io::read_fld(dir.file("bad.fld")), InputError);
 }
 
 TEST(FldIo, Uint16AboveShortRangeIsRefused) {

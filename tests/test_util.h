@@ -59,6 +59,12 @@ inline std::vector<uint8_t> read_binary(const std::string& path) {
     return std::vector<uint8_t>(std::istreambuf_iterator<char>(f), {});
 }
 
+// The file's bytes as a string ("" when it cannot be read).
+inline std::string read_text(const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(f), {});
+}
+
 inline std::string shared_data(const std::string& name) {
     return std::string(VVIS_SHARED_DATA) + "/" + name;
 }

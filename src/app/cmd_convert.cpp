@@ -29,6 +29,14 @@ void add_convert_command(CLI::App& app) {
     add_input_options(*cmd, *input);
     cmd->callback([=]() {
         check_outputs(*files, {{*out, "--output"}});
+        const FormatInfo* format = format_for_path(*out);
+        const std::string out_format = format ? format->name : "";
+        // The formats with a place for uint16's bits stored (12-bit CT): the others read back
+        // as 16 bits, so the densities would change.
+        const bool keeps_bits =
+            out_format == "dat" || out_format == "fld" || out_format == "nrrd";
+        if (*gzip && out_format != "nrrd")
+            throw InputError(*out, "--gzip", "applies to NRRD output (.nrrd, .nhdr) only");
         const auto t0 = std::chrono::steady_clock::now();
         Volume v = read_volume(*files, to_read_options(*input));
         for (const VolumeNote& n : v.notes)
@@ -43,8 +51,18 @@ void add_convert_command(CLI::App& app) {
                                  "the data holds values up to " +
                                      std::to_string(int64_t(v.value_max())) + ", more than " +
                                      std::to_string(*bits) + " bits");
+            if (!keeps_bits && format)
+                throw InputError(*out, "--bits",
+                                 "this format has no place for the bits stored; use .nrrd, "
+                                 ".nhdr, .dat or .fld");
             v.set_bits_stored(*bits);
         }
+        if (v.type() == VoxelType::UInt16 && v.bits_stored() < 16 && !keeps_bits && format)
+            std::fprintf(stderr,
+                         "vvis: warning: %s has no place for the %d bits stored: it reads back "
+                         "as 16 bits, its densities over 0..65535 instead of 0..%u (.nrrd, "
+                         ".nhdr, .dat and .fld keep them)\n",
+                         out->c_str(), v.bits_stored(), (1u << v.bits_stored()) - 1);
         const auto t1 = std::chrono::steady_clock::now();
         WriteOptions w;
         w.gzip = *gzip;

@@ -160,11 +160,27 @@ void run(const RenderOptions& o) {
     s.shearwarp.intermediate_scale = o.intermediate_scale;
     s.validate();
     const GradientFilter gradient_filter = parse_gradient_option(o.gradient);
-    if (o.renderer != "shearwarp" && (o.min_opacity != 0 || o.intermediate_scale != 1))
-        std::fprintf(stderr,
-                     "vvis: --min-opacity and --intermediate-scale are shearwarp settings; "
-                     "renderer %s ignores them\n",
-                     o.renderer.c_str());
+    // Settings the chosen renderer does not use: said, not silently dropped.
+    const bool texture = o.renderer == "texture" || o.renderer == "texture-preint";
+    const auto ignored = [&](bool given, const char* what, const char* why) {
+        if (given)
+            std::fprintf(stderr, "vvis: warning: renderer %s ignores %s (%s)\n",
+                         o.renderer.c_str(), what, why);
+    };
+    ignored(o.renderer != "shearwarp" && (o.min_opacity != 0 || o.intermediate_scale != 1),
+            "--min-opacity and --intermediate-scale", "shearwarp settings");
+    ignored(!texture && (o.texture_size != 0 || o.slices != 0 || o.stacks != 1 ||
+                         o.texture_format != "rgba8" || o.reclassify != 0.02 || o.gradient_aware),
+            "the texture settings", "--texture-size, --slices, --stacks, --texture-format, "
+            "--reclassify and --gradient-aware are for texture and texture-preint");
+    ignored(o.renderer == "shearwarp" && o.step != 1, "--step",
+            "it takes one sample per slice; --intermediate-scale samples finer");
+    ignored(o.renderer == "shearwarp" && o.interp == "cubic", "--interp cubic",
+            "it samples the slices linearly");
+    ignored(texture && o.step != 1, "--step", "the slices are its samples: use --slices");
+    ignored(texture && o.interp != "linear", "--interp", "GL filters the textures linearly");
+    ignored(!o.analytic.empty() && o.renderer != "reference", "--analytic",
+            "only the reference renders the analytic fields");
     std::unique_ptr<Renderer> renderer =
         create_renderer_for_backend(o.renderer, o.backend, o.device);
     std::unique_ptr<tbb::global_control> limit;

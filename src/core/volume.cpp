@@ -1,6 +1,7 @@
 #include "core/volume.h"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "core/error.h"
@@ -69,11 +70,15 @@ int64_t checked_voxel_count(const Dims& dims, VoxelType type, const std::string&
 
 void check_spacing(const Spacing& s, const std::string& file, const std::string& field) {
     for (double v : {s.x, s.y, s.z}) {
-        if (!std::isfinite(v) || v <= 0 || v > 1e12)
-            throw InputError(file, field,
-                             "spacing must be three finite positive numbers, got " +
-                                 std::to_string(s.x) + " " + std::to_string(s.y) + " " +
-                                 std::to_string(s.z));
+        // Below 1e-12 (or above 1e12) world units the camera's and the ray casters' float
+        // positions lose the voxels (a spacing of 1e-40 rendered an empty image).
+        if (!std::isfinite(v) || !(v >= 1e-12) || v > 1e12) {
+            char text[160];
+            std::snprintf(text, sizeof text,
+                          "spacing must be three numbers from 1e-12 to 1e12, got %.6g %.6g %.6g",
+                          s.x, s.y, s.z);
+            throw InputError(file, field, text);
+        }
     }
 }
 

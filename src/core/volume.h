@@ -50,7 +50,7 @@ constexpr int64_t kMaxVoxelCount = int64_t(1) << 36;
 int64_t checked_voxel_count(const Dims& dims, VoxelType type, const std::string& file,
                             const std::string& field);
 
-// Throws InputError if spacing is not finite and positive on every axis.
+// Throws InputError unless every axis' spacing lies in [1e-12, 1e12].
 void check_spacing(const Spacing& spacing, const std::string& file, const std::string& field);
 
 class Volume {

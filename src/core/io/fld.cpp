@@ -10,6 +10,9 @@
 //   min_ext=0 0 0  max_ext=31 31 44   optional: spacing = (max - min) / (dim - 1), and 1
 //                               for an axis of one sample; without them spacing is 1 1 1
 //   # vvis spacing: 1 1 4       written by vvis: the exact spacing (see kSpacingComment)
+//   # vvis uint16: 12           written by vvis for uint16 data (stored as short, which AVS
+//                               has instead): read back as uint16 with these bits stored,
+//                               so the densities stay as they were (kUInt16Comment)
 //   ^L^L                        two form feeds, then the binary voxels
 //
 // Only uniform scalar fields with inline data are supported. label, unit, min_val and
@@ -33,11 +36,13 @@ constexpr uint64_t kMaxHeaderBytes = 1 << 20;
 // nothing for an axis of one sample), so the writer also records the spacing in a comment
 // that other readers skip. The reader takes it only where it agrees with the extents.
 const std::string kSpacingComment = "vvis spacing:";
+const std::string kUInt16Comment = "vvis uint16:";
 
 struct FldHeader {
     std::map<std::string, std::string> values;  // lower-case key -> value
     uint64_t data_offset = 0;
     std::string exact_spacing;  // from a "# vvis spacing:" comment, if any
+    std::string uint16_bits;    // from a "# vvis uint16:" comment, if any
 
     const std::string* find(const std::string& key) const {
         const auto it = values.find(key);
@@ -71,6 +76,8 @@ FldHeader parse_header(const std::string& path) {
             const std::string comment = trim(line.substr(hash + 1));
             if (comment.compare(0, kSpacingComment.size(), kSpacingComment) == 0)
                 header.exact_spacing = comment.substr(kSpacingComment.size());
+            if (comment.compare(0, kUInt16Comment.size(), kUInt16Comment) == 0)
+                header.uint16_bits = trim(comment.substr(kUInt16Comment.size()));
             line.erase(hash);
         }
         line = trim(line);
@@ -168,7 +175,7 @@ Volume read_fld(const std::string& path) {
     }
     const std::string* data = header.find("data");
     if (!data) throw InputError(path, "data", "missing");
-    const DataSpec spec = parse_data(*data, path);
+    DataSpec spec = parse_data(*data, path);
 
     const Dims dims{required_int(header, "dim1", path), required_int(header, "dim2", path),
                     required_int(header, "dim3", path)};
@@ -202,8 +209,27 @@ Volume read_fld(const std::string& path) {
                              std::to_string(size - header.data_offset));
 
     check_memory(need, path, "dim1 dim2 dim3");
+    // vvis's uint16 written as short: the same bytes, read as uint16 with its bits stored.
+    int uint16_bits = 0;
+    if (!header.uint16_bits.empty() && spec.type == VoxelType::Int16) {
+        int64_t b = 0;
+        if (!parse_int64(header.uint16_bits, &b) || b < 1 || b > 16)
+            throw InputError(path, "# " + kUInt16Comment,
+                             "needs the bits stored, 1..16, got '" + header.uint16_bits + "'");
+        uint16_bits = int(b);
+        spec.type = VoxelType::UInt16;
+    }
     Volume vol(dims, spec.type, spacing);
     read_voxels(path, header.data_offset, spec.endian, vol, "data");
+    if (uint16_bits) {
+        const uint16_t* p = vol.voxels<uint16_t>();
+        for (size_t i = 0, n = size_t(vol.voxel_count()); i < n; ++i)
+            if (uint32_t(p[i]) >= (uint32_t(1) << uint16_bits))
+                throw InputError(path, "# " + kUInt16Comment,
+                                 "says " + std::to_string(uint16_bits) + " bits, but voxel " +
+                                     std::to_string(i) + " is " + std::to_string(p[i]));
+        vol.set_bits_stored(uint16_bits);
+    }
     vol.update_value_range();
     vol.format = "fld";
     vol.source = path;
@@ -242,6 +268,8 @@ void write_fld(const Volume& vol, const std::string& path) {
             "\n";
     text += "# " + kSpacingComment + " " + format_exact(s.x) + " " + format_exact(s.y) + " " +
             format_exact(s.z) + "\n";
+    if (vol.type() == VoxelType::UInt16)  // the densities are v / (2^bits - 1)
+        text += "# " + kUInt16Comment + " " + std::to_string(vol.bits_stored()) + "\n";
     text += "\f\f";
 
     write_file_atomic(path, [&](std::FILE* f) {
