@@ -479,6 +479,25 @@ TEST(IoDicomBadInput, TruncatedPixelData) {
     expect_input_error([&] { read_volume(dir.file("cut.dcm")); }, "cut.dcm", "PixelData");
 }
 
+TEST(IoDicomBadInput, ATruncatedSliceInAFolderIsAnErrorNotAGap) {
+    // A slice cut before its pixel data used to be skipped like a DICOMDIR, and the series
+    // came out one slice short with its spacing spread evenly.
+    REQUIRE_DICOM_DATA();
+    for (const size_t cut : {size_t(500), size_t(1000)}) {
+        TempDir dir;
+        const std::vector<std::string> files = copy_series(dir);
+        patch_file(files[9], [&](std::vector<uint8_t>& b) { b.resize(cut); });
+        expect_input_error([&] { read_volume(dir.path()); }, "brain_010.dcm", "PixelData");
+    }
+    // A DICOM file without an image (no Rows, no pixel data, nothing cut) is still skipped.
+    TempDir dir;
+    const std::vector<std::string> files = copy_series(dir);
+    patch_file(files[0], [&](std::vector<uint8_t>& b) {
+        b.resize(find_element(b, 0x0002, 0x0013, "SH"));  // the meta group's first elements
+    });
+    EXPECT_EQ(read_volume(dir.path()).dims().z, 19);
+}
+
 TEST(IoDicomBadInput, LyingLengthsAreRefusedBeforeGdcmReads) {
     REQUIRE_DICOM_DATA();
     TempDir dir;

@@ -31,6 +31,11 @@ struct StructureInfo {
     bool has_pixels = false;
     bool encapsulated = false;
     uint64_t pixel_bytes = 0;  // native: the value length; encapsulated: fragment bytes
+    // An image's attributes at the top level (Rows), and the bytes left over after the last
+    // whole data element: with no Pixel Data, the two tell a truncated image from a file
+    // that holds none (a DICOMDIR, a report).
+    bool has_rows = false;
+    uint64_t stray_bytes = 0;
 };
 
 bool is_long_vr(const char* vr) {
@@ -131,7 +136,10 @@ class StructureWalker {
         while (!done_) {
             if (!delimited && pos == end) return pos;
             if (pos + 8 > end) {
-                if (top && !delimited) return pos;  // a few stray bytes after the last element
+                if (top && !delimited) {  // a few stray bytes after the last element
+                    info_.stray_bytes = end - pos;
+                    return pos;
+                }
                 throw InputError(path_, "structure",
                                  "the " + std::string(delimited ? "file" : "item") +
                                      " ends inside a data element header (byte " +
@@ -178,6 +186,7 @@ class StructureWalker {
         }
         const uint64_t value = pos + header;
         if (value > end) throw error(g, e, pos, "the data ends inside its header");
+        if (top && g == kRows.group && e == kRows.element) info_.has_rows = true;
         const bool undefined = length == 0xFFFFFFFFu;
         if (top && g == kPixelData.group && e == kPixelData.element) {
             pixel_data(value, length, undefined, g, e, pos);
@@ -425,6 +434,13 @@ bool read_slice_header(const std::string& path, SliceHeader* out) {
     silence_gdcm();
     const uint64_t size = file_size(path);
     const StructureInfo info = StructureWalker(path, size).walk();
+    if (!info.has_pixels && (info.has_rows || info.stray_bytes > 0))
+        throw InputError(path, tag_name(kPixelData),
+                         "missing: the file " +
+                             std::string(info.has_rows ? "describes an image (Rows)"
+                                                       : "ends inside a data element") +
+                             " but holds no pixel data; is it truncated (" +
+                             std::to_string(size) + " bytes)?");
     if (!info.has_pixels) return false;
     gdcm::Reader reader;
     reader.SetFileName(path.c_str());
