@@ -95,6 +95,13 @@ TEST(CliRender, BadOptionsExitWith2) {
         EXPECT_EQ(r.status, 2) << size << "\n" << r.output;
         EXPECT_NE(r.output.find("--size"), std::string::npos) << r.output;
     }
+    // Values that were clamped or read as "automatic" without a word.
+    for (const char* bad :
+         {"--renderer iso --isovalue -1e308", "--renderer iso --isovalue nan",
+          "--renderer first-hit --threshold 1e308", "--turntable -3", "--threads -1"}) {
+        const test::RunResult r = run_vvis("render " + kSample + out + " --size 8x8 " + bad);
+        EXPECT_EQ(r.status, 2) << bad << "\n" << r.output;
+    }
     // Spacing beyond what float positions resolve (rendered blank before).
     const test::RunResult tiny_spacing =
         run_vvis("render " + kSample + out + " --size 8x8 --spacing 1e-40,1e-40,1e-40");

@@ -50,9 +50,24 @@ std::string frame_path(const std::string& out, int index) {
 }
 
 // Data units -> normalised density (DESIGN section 3).
-double to_density(const Volume& v, double data) {
+// A value in data units as a density; outside the densities 0..1 the isovalue or threshold
+// is never crossed and the image would be empty: an InputError naming the option.
+double to_density(const Volume& v, double data, const char* field) {
     const double stored = (data - v.rescale_intercept()) / v.rescale_slope();
-    return std::clamp(stored * v.density_scale() + v.density_offset(), 0.0, 1.0);
+    const double d = stored * v.density_scale() + v.density_offset();
+    if (!(d >= -1e-9 && d <= 1 + 1e-9)) {
+        char text[200];
+        std::snprintf(text, sizeof text,
+                      "%g lies outside the values this volume can hold, %g .. %g (data units): "
+                      "nothing would be drawn",
+                      data,
+                      (0 - v.density_offset()) / v.density_scale() * v.rescale_slope() +
+                          v.rescale_intercept(),
+                      (1 - v.density_offset()) / v.density_scale() * v.rescale_slope() +
+                          v.rescale_intercept());
+        throw InputError("command line", field, text);
+    }
+    return std::clamp(d, 0.0, 1.0);
 }
 
 // Preview (vvis manual 3.3, 5.2): nearest reconstruction at a quarter of the pixels,
@@ -164,14 +179,15 @@ void run(const RenderOptions& o) {
     const bool texture = o.renderer == "texture" || o.renderer == "texture-preint";
     const auto ignored = [&](bool given, const char* what, const char* why) {
         if (given)
-            std::fprintf(stderr, "vvis: warning: renderer %s ignores %s (%s)\n",
-                         o.renderer.c_str(), what, why);
+            std::fprintf(stderr, "vvis: warning: renderer %s ignores %s (%s)\n", o.renderer.c_str(),
+                         what, why);
     };
     ignored(o.renderer != "shearwarp" && (o.min_opacity != 0 || o.intermediate_scale != 1),
             "--min-opacity and --intermediate-scale", "shearwarp settings");
     ignored(!texture && (o.texture_size != 0 || o.slices != 0 || o.stacks != 1 ||
                          o.texture_format != "rgba8" || o.reclassify != 0.02 || o.gradient_aware),
-            "the texture settings", "--texture-size, --slices, --stacks, --texture-format, "
+            "the texture settings",
+            "--texture-size, --slices, --stacks, --texture-format, "
             "--reclassify and --gradient-aware are for texture and texture-preint");
     ignored(o.renderer == "shearwarp" && o.step != 1, "--step",
             "it takes one sample per slice; --intermediate-scale samples finer");
@@ -206,11 +222,12 @@ void run(const RenderOptions& o) {
     if (uses_values && (std::isnan(o.isovalue) || std::isnan(o.threshold))) {
         const std::vector<IsovalueSuggestion> best = suggest_isovalues(v, 1);
         const double automatic = best.empty() ? 0.5 : best.front().density;
-        s.isovalue = std::isnan(o.isovalue) ? automatic : to_density(v, o.isovalue);
-        s.hit_threshold = std::isnan(o.threshold) ? automatic : to_density(v, o.threshold);
+        s.isovalue = std::isnan(o.isovalue) ? automatic : to_density(v, o.isovalue, "--isovalue");
+        s.hit_threshold =
+            std::isnan(o.threshold) ? automatic : to_density(v, o.threshold, "--threshold");
     } else {
-        if (!std::isnan(o.isovalue)) s.isovalue = to_density(v, o.isovalue);
-        if (!std::isnan(o.threshold)) s.hit_threshold = to_density(v, o.threshold);
+        if (!std::isnan(o.isovalue)) s.isovalue = to_density(v, o.isovalue, "--isovalue");
+        if (!std::isnan(o.threshold)) s.hit_threshold = to_density(v, o.threshold, "--threshold");
     }
     SceneOptions so;
     so.need_gradients = renderer->needs_gradients();
@@ -284,21 +301,34 @@ void add_render_command(CLI::App& app) {
     cmd->add_option("--termination", o->termination,
                     "early ray termination opacity (default 0.99; 1 = off)");
     cmd->add_flag("--no-skipping", o->no_skipping, "do not skip empty bricks");
+    // NaN stands for "automatic" inside: a given value must be finite.
+    const CLI::Validator finite(
+        [](std::string& text) {
+            char* end = nullptr;
+            const double v = std::strtod(text.c_str(), &end);
+            return end != text.c_str() && !*end && std::isfinite(v)
+                       ? std::string()
+                       : "needs a finite number, got '" + text + "'";
+        },
+        "NUMBER");
     cmd->add_option("--isovalue", o->isovalue,
-                    "iso: isovalue in data units (default: best suggestion)");
+                    "iso: isovalue in data units (default: best suggestion)")
+        ->check(finite);
     cmd->add_option("--threshold", o->threshold,
-                    "first-hit: threshold in data units (default: best suggestion)");
+                    "first-hit: threshold in data units (default: best suggestion)")
+        ->check(finite);
     cmd->add_option("--analytic", o->analytic,
                     "reference only: sample the continuous ml or sphere field");
     cmd->add_flag("--preview", o->preview,
                   "preview mode: nearest reconstruction at half the resolution");
-    cmd->add_option("--threads", o->threads, "worker threads (default: all cores)");
+    cmd->add_option("--threads", o->threads, "worker threads (default: all cores)")
+        ->check(CLI::Range(0, 4096));
     cmd->add_option("--bits", o->bits, "TIFF: 8 or 16 bits per channel");
     cmd->add_option("--backend", o->backend,
                     "cpu, egl (hardware device, else surfaceless), egl-surfaceless, egl-device, "
                     "osmesa; default: cpu for CPU renderers, egl for GL ones");
     cmd->add_option("--device", o->device, "egl-device: EGL device index (default 0)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(CLI::Range(0, 1024));
     cmd->add_option("--texture-size", o->texture_size,
                     "texture renderers: slice texture size, a power of two (default: fits the "
                     "volume)");
@@ -317,7 +347,8 @@ void add_render_command(CLI::App& app) {
                     "shearwarp: intermediate image pixels per voxel, 1..8 (default 1; 2 is "
                     "sharper at ~4x the work)");
     cmd->add_option("--stats", o->stats, "write RenderStats as JSON");
-    cmd->add_option("--turntable", o->turntable, "K views around Y, azimuth stepping 360/K");
+    cmd->add_option("--turntable", o->turntable, "K views around Y, azimuth stepping 360/K")
+        ->check(CLI::Range(0, 100000));
     add_input_options(*cmd, o->input);
     cmd->callback([o]() { run(*o); });
 }
