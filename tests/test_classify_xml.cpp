@@ -116,6 +116,13 @@ struct BadCase {
 };
 
 static const BadCase kBad[] = {
+    {"attribute twice",
+     "<vvis-transfer-function version=\"1\">\n<box>\n<density min=\"0\" max=\"1\" "
+     "max=\"0.5\"/>\n</box>\n</vvis-transfer-function>",
+     "line 3, <density>", "'max' given twice"},
+    {"second root",
+     "<vvis-transfer-function version=\"1\"/>\n<vvis-transfer-function version=\"1\"/>",
+     "line 2", "a second root element"},
     {"unknown element",
      "<vvis-transfer-function version=\"1\">\n<blob/>\n</vvis-transfer-function>", "line 2, <blob>",
      "unknown element"},

@@ -38,6 +38,10 @@ void check_attributes(const Context& ctx, const pugi::xml_node& node,
         bool ok = false;
         for (const char* name : allowed) ok = ok || std::strcmp(a.name(), name) == 0;
         if (!ok) ctx.fail(node, std::string("unknown attribute '") + a.name() + "'");
+        // XML forbids an attribute twice (pugixml keeps both; the first would win unseen).
+        for (pugi::xml_attribute b = a.next_attribute(); b; b = b.next_attribute())
+            if (std::strcmp(a.name(), b.name()) == 0)
+                ctx.fail(node, std::string("attribute '") + a.name() + "' given twice");
     }
 }
 
@@ -261,6 +265,9 @@ TransferFunction parse_transfer_function(const std::string& xml, const std::stri
     }
     const Context ctx{file, xml};
     const pugi::xml_node root = doc.document_element();
+    for (pugi::xml_node n = root.next_sibling(); n; n = n.next_sibling())
+        if (n.type() == pugi::node_element)
+            ctx.fail(n, "a second root element; a TF file holds one <vvis-transfer-function>");
     if (std::strcmp(root.name(), "vvis-transfer-function") != 0)
         ctx.fail(root, "expected the root element <vvis-transfer-function>");
     check_attributes(ctx, root, {"version"});
