@@ -83,8 +83,8 @@ std::vector<uint8_t> read_file(const std::string& path, uint64_t max_bytes) {
     const uint64_t size = file_size(path);
     if (size > max_bytes)
         throw InputError(path, "size",
-                         "file of " + std::to_string(size) + " bytes is larger than the " +
-                             std::to_string(max_bytes) + " bytes expected");
+                         "the file has " + std::to_string(size) + " bytes, more than the " +
+                             std::to_string(max_bytes) + " this kind of file may have");
     return read_file_prefix(path, size);
 }
 
