@@ -33,8 +33,7 @@ void add_convert_command(CLI::App& app) {
         const std::string out_format = format ? format->name : "";
         // The formats with a place for uint16's bits stored (12-bit CT): the others read back
         // as 16 bits, so the densities would change.
-        const bool keeps_bits =
-            out_format == "dat" || out_format == "fld" || out_format == "nrrd";
+        const bool keeps_bits = out_format == "dat" || out_format == "fld" || out_format == "nrrd";
         if (*gzip && out_format != "nrrd")
             throw InputError(*out, "--gzip", "applies to NRRD output (.nrrd, .nhdr) only");
         const auto t0 = std::chrono::steady_clock::now();

@@ -11,6 +11,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <mutex>
+#include <optional>
 
 #include "app/commands.h"
 #include "app/viewer_app.h"
@@ -94,12 +96,13 @@ Viewer::Viewer(const ViewerOptions& options) : options_(options) {
     renderer_ = prefs_.renderer;
     if (std::find(renderers_.begin(), renderers_.end(), renderer_) == renderers_.end())
         renderer_ = "raycast-1";
-    if (!options.file.empty()) open_volume(options.file);
+    if (!options.file.empty()) open_volume(options.file, options.read);
     if (!options.tf.empty()) open_tf(options.tf);
 }
 
 Viewer::~Viewer() {
     if (convert_thread_.joinable()) convert_thread_.join();
+    if (open_thread_.joinable()) open_thread_.join();
     set_progress_observer(nullptr, nullptr);
     window_->make_current();
     gl_renderer_.reset();
@@ -118,26 +121,84 @@ void Viewer::show_error(const std::string& message) {
     std::fprintf(stderr, "vvis view: %s\n", message.c_str());
 }
 
-void Viewer::open_volume(const std::string& path) {
+namespace {
+
+// Everything opening a volume needs before it is shown; throws what the reader throws.
+LoadedVolume load_volume(const std::string& path, const ReadOptions& read, GradientFilter filter) {
+    LoadedVolume l;
+    l.volume = std::make_shared<Volume>(read_volume(path, read));
+    l.gradients = std::make_shared<const GradientField>(compute_gradients(*l.volume, filter));
+    l.tf = automatic_transfer_function(*l.volume);
+    const std::vector<IsovalueSuggestion> best = suggest_isovalues(*l.volume, 1);
+    l.isovalue = best.empty() ? 0.5 : best.front().density;  // iso, first-hit
+    l.histogram = compute_histogram(*l.volume, 256);
+    l.histogram_2d = compute_histogram_2d(*l.volume, *l.gradients, 256, 256);
+    return l;
+}
+
+}  // namespace
+
+void open_progress_observer(void* user, const char* label, int64_t done, int64_t total) {
+    auto* job = static_cast<OpenJob*>(user);
+    if (total > 0) job->fraction.store(double(done) / double(total));
+    std::lock_guard<std::mutex> lock(job->mutex);
+    job->label = label ? label : "";
+}
+
+void Viewer::open_volume(const std::string& path, const ReadOptions& read) {
     try {
-        auto v = std::make_shared<Volume>(read_volume(path));
-        auto g =
-            std::make_shared<const GradientField>(compute_gradients(*v, prefs_.gradient_filter));
-        TransferFunction tf = automatic_transfer_function(*v);
-        const std::vector<IsovalueSuggestion> best = suggest_isovalues(*v, 1);
-        isovalue_ = best.empty() ? 0.5 : best.front().density;  // iso, first-hit
-        volume_ = v;
-        gradients_ = g;
-        histogram_ = compute_histogram(*volume_, 256);
-        histogram_2d_ = compute_histogram_2d(*volume_, *gradients_, 256, 256);
-        upload_histograms();
-        scene_.reset();
-        set_tf(std::move(tf));
-        set_tf_path("");  // the automatic TF has no file
-        error_.clear();
+        show_volume(load_volume(path, read, prefs_.gradient_filter));
     } catch (const std::exception& e) {
         show_error(e.what());  // the previous volume and TF stay
     }
+}
+
+void Viewer::open_volume_in_background(const std::string& path, const ReadOptions& read) {
+    if (open_job_ || convert_running()) return;  // one job (and progress observer) at a time
+    auto job = std::make_shared<OpenJob>();
+    open_job_ = job;
+    const GradientFilter filter = prefs_.gradient_filter;
+    set_progress_observer(open_progress_observer, job.get());
+    open_thread_ = std::thread([job, path, read, filter] {
+        std::optional<LoadedVolume> result;
+        std::string error;
+        try {
+            result = load_volume(path, read, filter);
+        } catch (const std::exception& e) {
+            error = e.what();
+        }
+        set_progress_observer(nullptr, nullptr);
+        std::lock_guard<std::mutex> lock(job->mutex);
+        job->result = std::move(result);
+        job->error = error;
+        job->done = true;
+    });
+}
+
+void Viewer::finish_open() {
+    if (!open_job_ || !open_job_->done) return;
+    open_thread_.join();
+    const std::shared_ptr<OpenJob> job = std::move(open_job_);
+    open_job_.reset();
+    if (!job->error.empty()) {
+        show_error(job->error);
+        return;
+    }
+    show_volume(std::move(*job->result));
+    show_open_ = false;
+}
+
+void Viewer::show_volume(LoadedVolume l) {
+    isovalue_ = l.isovalue;
+    volume_ = std::move(l.volume);
+    gradients_ = std::move(l.gradients);
+    histogram_ = std::move(l.histogram);
+    histogram_2d_ = std::move(l.histogram_2d);
+    upload_histograms();
+    scene_.reset();
+    set_tf(std::move(l.tf));
+    set_tf_path("");  // the automatic TF has no file
+    error_.clear();
 }
 
 void Viewer::set_tf(TransferFunction tf) {
@@ -344,7 +405,8 @@ void Viewer::request_render() {
 }
 
 bool Viewer::settled() const {
-    return !dirty_ && !worker_.busy() && shown_generation_ == generation_ && !shown_preview_;
+    return !open_job_ && !dirty_ && !worker_.busy() && shown_generation_ == generation_ &&
+           !shown_preview_;
 }
 
 void Viewer::save_screenshot(const std::string& path, bool transparent) {
@@ -386,6 +448,7 @@ void Viewer::frame() {
     glfwPollEvents();
     if (glfwWindowShouldClose(window_->handle())) quit_ = true;
     window_->make_current();
+    finish_open();
     request_render();
     if (std::optional<RenderResult> r = worker_.take()) {
         if (!r->error.empty()) {
@@ -446,7 +509,10 @@ void add_view_command(CLI::App& app) {
     cmd->add_option("--width", o->width, "window width (default 900)");
     cmd->add_option("--height", o->height, "window height (default 700)");
     cmd->add_flag("--hidden", o->hidden, "do not show the window (scripted runs)");
-    cmd->callback([o]() {
+    auto input = std::make_shared<InputOptions>();
+    add_input_options(*cmd, *input);
+    cmd->callback([o, input]() {
+        o->read = to_read_options(*input);
         Viewer viewer(*o);
         const int status = viewer.run();
         if (status != 0) throw InputError(o->script, "script", viewer.error());

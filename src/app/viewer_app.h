@@ -1,8 +1,10 @@
 // The viewer's state and its parts (internal to src/app).
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <thread>
@@ -12,17 +14,43 @@
 #include "app/render_worker.h"
 #include "classify/transfer_function.h"
 #include "core/histogram.h"
+#include "core/volume_io.h"
 #include "gl/draw.h"
 #include "gl/window.h"
 
 namespace vvis::app {
 
-struct ConvertJob;  // viewer_menus.cpp
-
 struct ViewerOptions {
     std::string file, tf, script, prefs;
+    ReadOptions read;  // for file: --raw, --spacing, --series
     int width = 900, height = 700;
     bool hidden = false;
+};
+
+// What opening a volume computes before it can be shown (off the UI thread for File > Open).
+struct LoadedVolume {
+    std::shared_ptr<Volume> volume;
+    std::shared_ptr<const GradientField> gradients;
+    TransferFunction tf;  // the automatic one
+    double isovalue = 0.5;
+    Histogram1D histogram;
+    Histogram2D histogram_2d;
+};
+
+// The viewer's background jobs (File > Convert, File > Open): progress, and the result once
+// done is set.
+struct ConvertJob {
+    std::atomic<double> fraction{0};
+    std::atomic<bool> done{false};
+    std::mutex mutex;
+    std::string message;
+};
+struct OpenJob {
+    std::atomic<double> fraction{0};
+    std::atomic<bool> done{false};
+    std::mutex mutex;
+    std::string label, error;
+    std::optional<LoadedVolume> result;
 };
 
 class Viewer {
@@ -32,7 +60,10 @@ class Viewer {
     int run();
 
     // --- actions: the menus, keys, mouse and the script all call these ---
-    void open_volume(const std::string& path);
+    // Reads and prepares a volume, then shows it; on an error the old one stays.
+    void open_volume(const std::string& path, const ReadOptions& read = {});
+    // The same on a thread, with progress in the Open window (File > Open).
+    void open_volume_in_background(const std::string& path, const ReadOptions& read);
     void open_tf(const std::string& path);
     void save_tf(const std::string& path);  // the editor's TF ("" is an error)
     void set_tf(TransferFunction tf);       // re-classifies (gradients reused), re-renders
@@ -76,6 +107,9 @@ class Viewer {
     void set_tf_path(const std::string& path);  // and the editor's file field
     void render_material_preview();
     void start_convert();
+    bool convert_running() const;
+    void show_volume(LoadedVolume loaded);  // installs what open_volume computed
+    void finish_open();                     // the background open, once done
 
     ViewerOptions options_;
     std::unique_ptr<gl::Window> window_;
@@ -138,6 +172,12 @@ class Viewer {
     bool convert_override_spacing_ = false;
     std::thread convert_thread_;
     std::shared_ptr<ConvertJob> convert_job_;
+    // File > Open: read options and the background job.
+    char open_raw_[128] = {0};
+    bool open_override_spacing_ = false;
+    float open_spacing_[3] = {1, 1, 1};
+    std::thread open_thread_;
+    std::shared_ptr<OpenJob> open_job_;
 };
 
 }  // namespace vvis::app

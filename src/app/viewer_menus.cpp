@@ -11,13 +11,6 @@
 
 namespace vvis::app {
 
-struct ConvertJob {
-    std::atomic<double> fraction{0};
-    std::atomic<bool> done{false};
-    std::mutex mutex;
-    std::string message;
-};
-
 void convert_progress_observer(void* user, const char* label, int64_t done, int64_t total);
 
 void Viewer::draw_menus() {
@@ -70,11 +63,26 @@ void Viewer::draw_menus() {
 
 void Viewer::draw_windows() {
     if (show_open_) {
+        // Read and prepared on a thread (gradients of a big volume take seconds), with the
+        // command line's --raw and --spacing (vvis manual 3.2 "Open").
         ImGui::Begin("Open", &show_open_, ImGuiWindowFlags_AlwaysAutoResize);
-        ImGui::InputText("volume file", path_buffer_, sizeof path_buffer_);
-        if (ImGui::Button("Open")) {
-            open_volume(path_buffer_);
-            show_open_ = !error_.empty();
+        ImGui::InputText("volume file (a folder: DICOM series)", path_buffer_, sizeof path_buffer_);
+        ImGui::InputText("raw layout WxHxD:type[:endian] (headerless files)", open_raw_,
+                         sizeof open_raw_);
+        ImGui::Checkbox("override the spacing", &open_override_spacing_);
+        if (open_override_spacing_) ImGui::InputFloat3("spacing x, y, z", open_spacing_);
+        if (open_job_) {
+            ImGui::ProgressBar(float(open_job_->fraction.load()));
+            std::lock_guard<std::mutex> lock(open_job_->mutex);
+            ImGui::TextUnformatted(open_job_->label.empty() ? "reading" : open_job_->label.c_str());
+        } else if (ImGui::Button("Open")) {
+            ReadOptions ro;
+            ro.raw_description = open_raw_;
+            if (open_override_spacing_)
+                ro.spacing =
+                    Spacing{std::max(1e-6f, open_spacing_[0]), std::max(1e-6f, open_spacing_[1]),
+                            std::max(1e-6f, open_spacing_[2])};
+            open_volume_in_background(path_buffer_, ro);
         }
         ImGui::End();
     }
@@ -233,7 +241,7 @@ void Viewer::draw_windows() {
         if (convert_override_spacing_) ImGui::InputFloat3("spacing x, y, z", convert_spacing_);
         ImGui::InputText("output (.dat, .nrrd, .nii.gz ...)", convert_output_,
                          sizeof convert_output_);
-        const bool running = convert_job_ && !convert_job_->done;
+        const bool running = convert_running() || open_job_;
         if (!running && ImGui::Button("Convert")) start_convert();
         if (convert_job_) {
             ImGui::ProgressBar(float(convert_job_->fraction.load()));
@@ -242,6 +250,10 @@ void Viewer::draw_windows() {
         }
         ImGui::End();
     }
+}
+
+bool Viewer::convert_running() const {
+    return convert_job_ && !convert_job_->done;
 }
 
 void Viewer::start_convert() {

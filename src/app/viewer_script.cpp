@@ -1,6 +1,7 @@
 // vvis view --script FILE: drives the viewer with the same actions the mouse, keys and
 // menus call, one command per line, for tests and the README's screenshots:
-//   open PATH | tf-open PATH | tf-save PATH | renderer NAME | brightness N|+N|-N
+//   open PATH | open-background PATH (as File > Open: on a thread; wait waits for it)
+//   tf-open PATH | tf-save PATH | renderer NAME | brightness N|+N|-N
 //   gradient-filter central|fourth-order  (the preference; recomputes the gradients)
 //   drag left|right X0 Y0 X1 Y1 [STEPS]   (window pixels; preview while held)
 //   wheel DY | key plus|minus|t|r | resize W H | tf-editor show|hide
@@ -129,6 +130,8 @@ class ViewerScript {
             double x0 = 0, y0 = 0, x1 = 0, y1 = 0;
             if (cmd == "open" && in >> a) {
                 v_.open_volume(a);
+            } else if (cmd == "open-background" && in >> a) {
+                v_.open_volume_in_background(a, ReadOptions{});
             } else if (cmd == "tf-open" && in >> a) {
                 v_.open_tf(a);
             } else if (cmd == "tf-save" && in >> a) {

@@ -101,6 +101,30 @@ TEST(Viewer, SwitchesThroughEveryRenderer) {
         EXPECT_GT(alpha_sum(read_image(dir.file(n + ".png"))), 50) << n;
 }
 
+TEST(Viewer, OpensInTheBackgroundAndReadsRawFilesWithTheirLayout) {
+    if (!have_display()) GTEST_SKIP() << "no DISPLAY (scripts/test runs this under xvfb-run)";
+    TempDir dir;
+    const auto f = [&](const std::string& n) { return dir.file(n); };
+    // The sample as a headerless file: `vvis view` takes --raw as the other commands do.
+    ASSERT_EQ(run_vvis("convert " + kSample + " -o " + q(f("head.raw"))).status, 0);
+    write_text(f("s1.txt"), "renderer raycast-1\nwait\nscreenshot " + f("raw.png") + "\nquit\n");
+    const RunResult raw =
+        run_vvis("view " + q(f("head.raw")) + " --raw 128x128x84:uint8 --hidden --script " +
+                 q(f("s1.txt")) + " --prefs " + q(fast_prefs(dir)) + " --width 160 --height 120");
+    ASSERT_EQ(raw.status, 0) << raw.output;
+    // File > Open's path: on a thread, the old volume shown until the new one is ready.
+    const RunResult r = run_script(
+        dir,
+        "renderer raycast-1\nwait\nscreenshot " + f("a.png") + "\nopen-background " +
+            f("missing.nrrd") + "\nwait\nexpect-error\nopen-background " +
+            kSample.substr(1, kSample.size() - 2) + "\nwait\nscreenshot " + f("b.png") + "\nquit\n",
+        160, 120);
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_GT(psnr(read_image(f("a.png")), read_image(f("b.png"))), 60) << "the same head again";
+    EXPECT_GT(psnr(read_image(f("raw.png")), read_image(f("a.png"))), 60)
+        << "the raw file with its layout is the same volume";
+}
+
 TEST(Viewer, BadFilesShowAnErrorAndKeepThePreviousVolume) {
     if (!have_display()) GTEST_SKIP() << "no DISPLAY";
     TempDir dir;
