@@ -43,6 +43,31 @@ ImU32 outline_of(const TfItem& item) {
     return 0.299 * r + 0.587 * g + 0.114 * b > 200 ? IM_COL32(70, 70, 70, 255) : c;
 }
 
+// The density range an element covers on the 1D histogram's axis: a box's, a triangle's
+// widest, a curve's points with opacity.
+bool density_extent(const TfItem& item, double* lo, double* hi) {
+    if (const auto* b = std::get_if<BoxItem>(&item.shape)) {
+        *lo = b->density.min, *hi = b->density.max;
+        return true;
+    }
+    if (const auto* t = std::get_if<TriangleItem>(&item.shape)) {
+        *lo = t->density - t->half_width, *hi = t->density + t->half_width;
+        return true;
+    }
+    const auto& c = std::get<CurveItem>(item.shape);
+    bool any = false;
+    for (size_t k = 0; k < c.points.size(); ++k) {
+        // A point with opacity, or the segments next to one, are visible.
+        const bool on = c.points[k].opacity > 0 || (k > 0 && c.points[k - 1].opacity > 0) ||
+                        (k + 1 < c.points.size() && c.points[k + 1].opacity > 0);
+        if (!on) continue;
+        *lo = any ? std::min(*lo, c.points[k].density) : c.points[k].density;
+        *hi = any ? std::max(*hi, c.points[k].density) : c.points[k].density;
+        any = true;
+    }
+    return any;
+}
+
 const char* kind_of(const TfItem& item) {
     if (std::holds_alternative<BoxItem>(item.shape)) return "box";
     if (std::holds_alternative<CurveItem>(item.shape)) return "curve";
@@ -271,6 +296,39 @@ void Viewer::draw_tf_editor() {
                 std::sort(
                     curve->points.begin(), curve->points.end(),
                     [](const CurvePoint& x, const CurvePoint& y) { return x.density < y.density; });
+            }
+        }
+        // Below the histogram, each element as a little box over its density range (vvis
+        // manual 4.2.2), the selected one with a black border; a click selects. Elements
+        // share a row where they do not overlap.
+        {
+            constexpr int kRows = 4;
+            constexpr float kRowHeight = 9;
+            const ImVec2 so = ImGui::GetCursorScreenPos();
+            const ImVec2 ss(s.x, kRows * kRowHeight + 2);
+            ImGui::InvisibleButton("elements-1d", ss);
+            const bool clicked = ImGui::IsItemClicked(0);
+            const ImVec2 m = ImGui::GetMousePos();
+            dl->AddRectFilled(so, ImVec2(so.x + ss.x, so.y + ss.y), IM_COL32(235, 235, 235, 255));
+            double row_end[kRows];
+            for (double& r : row_end) r = -1;
+            for (size_t i = 0; i < edited_tf_.items.size(); ++i) {
+                const TfItem& it = edited_tf_.items[i];
+                double lo = 0, hi = 0;
+                if (!density_extent(it, &lo, &hi)) continue;
+                lo = std::clamp(lo, 0.0, 1.0), hi = std::clamp(hi, lo, 1.0);
+                int row = 0;
+                while (row + 1 < kRows && row_end[row] >= lo) ++row;
+                row_end[row] = std::max(row_end[row], hi);
+                const ImVec2 a(so.x + float(lo) * ss.x, so.y + 1 + row * kRowHeight);
+                const ImVec2 b(std::max(a.x + 3, so.x + float(hi) * ss.x), a.y + kRowHeight - 2);
+                const ImU32 col = colour_of(it);
+                dl->AddRectFilled(a, b, (col & 0x00FFFFFF) | (it.enabled ? 0xD0000000 : 0x50000000));
+                const bool sel = int(i) == selected_;
+                dl->AddRect(a, b, sel ? IM_COL32(0, 0, 0, 255) : outline_of(it), 0, 0,
+                            sel ? 2.0f : 1.0f);
+                if (clicked && m.x >= a.x && m.x <= b.x && m.y >= a.y && m.y <= b.y)
+                    selected_ = int(i);
             }
         }
         if (ImGui::Button("Add curve")) {
