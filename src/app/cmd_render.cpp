@@ -28,7 +28,7 @@ struct RenderOptions {
     std::vector<std::string> files;
     InputOptions input;
     std::string out, tf, renderer = "raycast-2", size = "512x512", interp = "linear";
-    std::string stats, backend, analytic, gradient = "central";
+    std::string stats, backend, analytic, gradient = "central", preint_color = "attenuated";
     std::string texture_format = "rgba8";
     int texture_size = 0, slices = 0, stacks = 1, device = -1;
     double reclassify = 0.02;
@@ -165,6 +165,10 @@ void run(const RenderOptions& o) {
     s.empty_space_skipping = !o.no_skipping;
     s.brightness = o.brightness;
     s.analytic = o.analytic;
+    if (o.preint_color != "attenuated" && o.preint_color != "mean")
+        throw InputError("command line", "--preint-color",
+                         "must be attenuated or mean, got '" + o.preint_color + "'");
+    s.preint_mean_value = o.preint_color == "mean";
     s.textures.size = o.texture_size;
     s.textures.slices = o.slices;
     s.textures.stacks = o.stacks;
@@ -197,6 +201,8 @@ void run(const RenderOptions& o) {
     ignored(texture && o.interp != "linear", "--interp", "GL filters the textures linearly");
     ignored(!o.analytic.empty() && o.renderer != "reference", "--analytic",
             "only the reference renders the analytic fields");
+    ignored(o.preint_color != "attenuated" && o.renderer != "raycast-preint", "--preint-color",
+            "a raycast-preint setting");
     std::unique_ptr<Renderer> renderer =
         create_renderer_for_backend(o.renderer, o.backend, o.device);
     std::unique_ptr<tbb::global_control> limit;
@@ -317,6 +323,9 @@ void add_render_command(CLI::App& app) {
     cmd->add_option("--threshold", o->threshold,
                     "first-hit: threshold in data units (default: best suggestion)")
         ->check(finite);
+    cmd->add_option("--preint-color", o->preint_color,
+                    "raycast-preint: segment colour attenuated inside the segment (default) or "
+                    "mean (vvis's mean-value mode, for comparison)");
     cmd->add_option("--analytic", o->analytic,
                     "reference only: sample the continuous ml or sphere field");
     cmd->add_flag("--preview", o->preview,

@@ -95,7 +95,10 @@ Image CompositeRenderer::render(const Scene& scene, const View& view,
             frame, view, settings, [&] { return Raycast2(c); }, &st);
     } else {
         const StatsTimer classify;
-        const PreIntegrationTable& table = scene.classification->preintegration(step);
+        const PreIntegrationTable& table = scene.classification->preintegration(
+            step, 0,
+            settings.preint_mean_value ? PreIntegrationColor::MeanValue
+                                       : PreIntegrationColor::Attenuated);
         // The table ignores gradient ranges, so a brick may only be skipped when nothing at
         // any gradient length is visible in its density range.
         const Visibility& vis = scene.classification->visibility();

@@ -56,6 +56,10 @@ struct RenderSettings {
     Rgb iso_color{1, 1, 1};
     // reference: the step is min(step, 1/64); analytic field instead of the grid ("" = grid).
     std::string analytic;
+    // raycast-preint: vvis's "mean value" segment colour (manual 6.2.1, its PreIntegrator
+    // modes 5 and 6; classify's PreIntegrationColor::MeanValue), kept for comparison, instead
+    // of the colour attenuated inside the segment (DESIGN section 4).
+    bool preint_mean_value = false;
     int tile_size = 16;
     // Cooperative cancellation (the viewer's stale frames): when set and true, renderers stop
     // at the next tile or scanline and return a partial image with stats.cancelled set.
