@@ -246,6 +246,12 @@ void Viewer::draw_tf_editor() {
         const ImVec2 s(256, 120);
         ImGui::InvisibleButton("histogram-1d", s);
         const bool hover_1d = ImGui::IsItemHovered();
+        if (hover_1d && histogram_.bins() > 0) {
+            const double d = std::clamp((ImGui::GetMousePos().x - o.x) / s.x, 0.0f, 1.0f);
+            const int b = std::min(int(d * histogram_.bins()), histogram_.bins() - 1);
+            ImGui::SetTooltip("density %.3f (%.4g data units)\n%lld voxels in this bin", d,
+                              histogram_.to_data_units(d), (long long)histogram_.counts[size_t(b)]);
+        }
         dl->AddRectFilled(o, ImVec2(o.x + s.x, o.y + s.y), IM_COL32(20, 20, 20, 255));
         const double top = std::log1p(double(std::max<int64_t>(1, histogram_.max_count())));
         for (int b = 0; b < histogram_.bins(); ++b) {
@@ -323,7 +329,8 @@ void Viewer::draw_tf_editor() {
                 const ImVec2 a(so.x + float(lo) * ss.x, so.y + 1 + row * kRowHeight);
                 const ImVec2 b(std::max(a.x + 3, so.x + float(hi) * ss.x), a.y + kRowHeight - 2);
                 const ImU32 col = colour_of(it);
-                dl->AddRectFilled(a, b, (col & 0x00FFFFFF) | (it.enabled ? 0xD0000000 : 0x50000000));
+                dl->AddRectFilled(a, b,
+                                  (col & 0x00FFFFFF) | (it.enabled ? 0xD0000000 : 0x50000000));
                 const bool sel = int(i) == selected_;
                 dl->AddRect(a, b, sel ? IM_COL32(0, 0, 0, 255) : outline_of(it), 0, 0,
                             sel ? 2.0f : 1.0f);
@@ -368,6 +375,7 @@ void Viewer::draw_tf_editor() {
 
     // The element list: order is first fit.
     // The description takes what the fixed columns leave, so the buttons stay in view.
+    const ImVec2 list_top = ImGui::GetCursorScreenPos();
     if (ImGui::BeginTable("elements", 6, ImGuiTableFlags_Borders | ImGuiTableFlags_RowBg)) {
         ImGui::TableSetupColumn("on", ImGuiTableColumnFlags_WidthFixed);
         ImGui::TableSetupColumn("description", ImGuiTableColumnFlags_WidthStretch);
@@ -388,13 +396,6 @@ void Viewer::draw_tf_editor() {
                     it.description.c_str(), selected_ == int(i),
                     ImGuiSelectableFlags_SpanAllColumns | ImGuiSelectableFlags_AllowItemOverlap))
                 selected_ = int(i);
-            if (ImGui::BeginPopupContextItem("all")) {
-                if (ImGui::MenuItem("Enable all"))
-                    for (TfItem& x : edited_tf_.items) x.enabled = true, changed = true;
-                if (ImGui::MenuItem("Disable all"))
-                    for (TfItem& x : edited_tf_.items) x.enabled = false, changed = true;
-                ImGui::EndPopup();
-            }
             ImGui::TableNextColumn();
             ImGui::TextUnformatted(kind_of(it));
             ImGui::TableNextColumn();
@@ -437,6 +438,19 @@ void Viewer::draw_tf_editor() {
             selected_ = editing_ = -1;
             changed = true;
         }
+    }
+    // A right click anywhere on the list (vvis manual 4.3.8): enable or disable all.
+    const ImVec2 list_bottom(list_top.x + ImGui::GetContentRegionAvail().x,
+                             ImGui::GetCursorScreenPos().y);
+    if (ImGui::IsMouseReleased(1) && ImGui::IsMouseHoveringRect(list_top, list_bottom) &&
+        ImGui::IsWindowHovered())
+        ImGui::OpenPopup("elements-menu");
+    if (ImGui::BeginPopup("elements-menu")) {
+        if (ImGui::MenuItem("Enable all"))
+            for (TfItem& x : edited_tf_.items) x.enabled = true, changed = true;
+        if (ImGui::MenuItem("Disable all"))
+            for (TfItem& x : edited_tf_.items) x.enabled = false, changed = true;
+        ImGui::EndPopup();
     }
     if (ImGui::Button("Clear")) {
         edited_tf_.items.clear();
