@@ -147,6 +147,7 @@ if(VVIS_BUILD_TESTS)
   if(VVIS_HAVE_CPU)
     target_link_libraries(vvis_tests PRIVATE vvis_cpu)
   endif()
+  get_filename_component(VVIS_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" ABSOLUTE)
   # GL tests (tests/gl/*.cpp) run headless through EGL surfaceless and OSMesa on llvmpipe;
   # the GLFW tests need a display (scripts/test runs them under xvfb-run) and skip without.
   file(GLOB VVIS_GL_TEST_SOURCES CONFIGURE_DEPENDS tests/gl/*.cpp)
@@ -161,7 +162,6 @@ if(VVIS_BUILD_TESTS)
     add_dependencies(vvis_gl_tests vvis)
     gtest_discover_tests(vvis_gl_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS gl)
   endif()
-  get_filename_component(VVIS_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" ABSOLUTE)
   target_compile_definitions(vvis_tests PRIVATE
     VVIS_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     VVIS_SHARED_DATA="${VVIS_SHARED_DATA}"

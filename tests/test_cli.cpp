@@ -366,11 +366,12 @@ TEST(Cli, NoOutputReplacesAnInputOrAnotherOutput) {
     const std::string png = " -o " + quoted(dir.file("a.png")) + " --size 8x8";
     refused("render " + in + png + " --stats " + quoted(dir.file("brainsmall.raw")), "--stats");
     refused("render " + in + png + " --stats " + quoted(dir.file("a.png")), "--stats");
-    refused("render " + in + " -o " + quoted(dir.path() + "/./brainsmall.dat") + " --size 8x8",
-            "--output");
+    // Another name of an input (a ./ path), and of an output that does not exist yet.
+    refused("render " + in + png + " --stats " + quoted(dir.path() + "/./brainsmall.dat"),
+            "--stats");
     refused("tf suggest " + in + " --write-tf " + quoted(dir.file("brainsmall.raw")), "--write-tf");
     refused("histogram " + in + " -o " + quoted(dir.file("h.csv")) + " --csv " +
-                quoted(dir.file("h.csv")),
+                quoted(dir.path() + "/./h.csv"),
             "--csv");
     EXPECT_EQ(test::read_text(dir.file("brainsmall.raw")), raw) << "the voxels stay as they were";
     EXPECT_EQ(run_vvis("render " + in + png + " --stats " + quoted(dir.file("s.json"))).status, 0);

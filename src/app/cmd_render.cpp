@@ -231,9 +231,14 @@ void run(const RenderOptions& o) {
         s.isovalue = std::isnan(o.isovalue) ? automatic : to_density(v, o.isovalue, "--isovalue");
         s.hit_threshold =
             std::isnan(o.threshold) ? automatic : to_density(v, o.threshold, "--threshold");
-    } else {
+    } else if (uses_values) {
         if (!std::isnan(o.isovalue)) s.isovalue = to_density(v, o.isovalue, "--isovalue");
         if (!std::isnan(o.threshold)) s.hit_threshold = to_density(v, o.threshold, "--threshold");
+    } else if (!std::isnan(o.isovalue) || !std::isnan(o.threshold)) {
+        std::fprintf(stderr,
+                     "vvis: warning: renderer %s ignores --isovalue and --threshold (iso and "
+                     "first-hit settings)\n",
+                     o.renderer.c_str());
     }
     SceneOptions so;
     so.need_gradients = renderer->needs_gradients();

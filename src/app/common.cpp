@@ -1,4 +1,5 @@
 #include <cstdio>
+#include <map>
 
 #include "app/commands.h"
 #include "core/error.h"
@@ -67,14 +68,23 @@ GradientFilter parse_gradient_option(const std::string& name) {
 }
 
 void check_outputs(const std::vector<std::string>& inputs, const std::vector<OutputFile>& outputs) {
-    for (size_t i = 0; i < outputs.size(); ++i) {
-        if (outputs[i].path.empty()) continue;
-        io::check_not_an_input(outputs[i].path, outputs[i].field, inputs);
-        for (size_t j = 0; j < i; ++j)
-            if (!outputs[j].path.empty() && io::same_file(outputs[i].path, outputs[j].path))
-                throw InputError(
-                    outputs[i].path, outputs[i].field,
-                    "is also where " + outputs[j].field + " goes; give each output its own file");
+    // Each path's identity once (a stat, or a canonical path), then lookups: a turntable of
+    // 100000 frames costs 100000 of each, not their pairs.
+    std::map<io::FileKey, std::string> in;
+    for (const std::string& p : inputs) in.emplace(io::file_key(p), p);
+    std::map<io::FileKey, const OutputFile*> out;
+    for (const OutputFile& o : outputs) {
+        if (o.path.empty()) continue;
+        const io::FileKey k = io::file_key(o.path);
+        if (const auto it = in.find(k); it != in.end())
+            throw InputError(
+                o.path, o.field,
+                "is also an input (" + it->second + "); choose another name so the input stays");
+        const auto [it, added] = out.emplace(k, &o);
+        if (!added)
+            throw InputError(
+                o.path, o.field,
+                "is also where " + it->second->field + " goes; give each output its own file");
     }
 }
 

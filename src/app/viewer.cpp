@@ -158,7 +158,7 @@ void Viewer::open_volume_in_background(const std::string& path, const ReadOption
     auto job = std::make_shared<OpenJob>();
     open_job_ = job;
     const GradientFilter filter = prefs_.gradient_filter;
-    set_progress_observer(open_progress_observer, job.get());
+    set_progress_observer(open_progress_observer, job.get(), job);
     open_thread_ = std::thread([job, path, read, filter] {
         std::optional<LoadedVolume> result;
         std::string error;
@@ -184,19 +184,41 @@ void Viewer::finish_open() {
         show_error(job->error);
         return;
     }
-    show_volume(std::move(*job->result));
-    show_open_ = false;
+    try {
+        show_volume(std::move(*job->result));
+        show_open_ = false;
+    } catch (const std::exception& e) {
+        show_error(e.what());  // the previous volume and TF stay
+    }
 }
 
 void Viewer::show_volume(LoadedVolume l) {
+    // What can throw first (out of memory on a big volume), the members after: on an error
+    // the previous volume, TF and scene stay as they were.
+    if (l.gradients->filter != prefs_.gradient_filter) {
+        // The preference changed while the volume loaded in the background.
+        l.gradients = std::make_shared<const GradientField>(
+            compute_gradients(*l.volume, prefs_.gradient_filter));
+        l.histogram_2d = compute_histogram_2d(*l.volume, *l.gradients, 256, 256);
+    }
+    SceneOptions so;
+    so.need_gradients = true;  // as set_tf
+    so.gradients = l.gradients;
+    so.gradient_filter = prefs_.gradient_filter;
+    auto scene = std::make_shared<const Scene>(prepare_scene(*l.volume, l.tf, so));
     isovalue_ = l.isovalue;
-    volume_ = std::move(l.volume);
+    volume_ = std::move(l.volume);  // the scene points at *volume_, which does not move
     gradients_ = std::move(l.gradients);
     histogram_ = std::move(l.histogram);
     histogram_2d_ = std::move(l.histogram_2d);
+    scene_ = std::move(scene);
+    tf_ = std::move(l.tf);
+    edited_tf_ = tf_;
+    pending_.reset();
+    selected_ = editing_ = -1;
+    gl_renderer_.reset();  // its stacks belong to the old volume
+    dirty_ = true;
     upload_histograms();
-    scene_.reset();
-    set_tf(std::move(l.tf));
     set_tf_path("");  // the automatic TF has no file
     error_.clear();
 }
@@ -485,7 +507,10 @@ int Viewer::run() {
     while (!quit_) {
         frame();
         window_->swap_buffers();
-        if (settled() && button_ < 0) glfwWaitEventsTimeout(0.1);
+        if (settled() && button_ < 0)
+            glfwWaitEventsTimeout(0.1);
+        else if (open_job_)  // loading: the progress bar needs frames, not a busy loop
+            glfwWaitEventsTimeout(0.05);
     }
     try {
         // The preferences as edited, and the last renderer; the session's brightness is not

@@ -42,19 +42,24 @@ Progress::~Progress() {
 }
 
 namespace {
-std::atomic<ProgressObserver> g_observer{nullptr};
-std::atomic<void*> g_observer_user{nullptr};
+struct ObserverSlot {
+    ProgressObserver observer = nullptr;
+    void* user = nullptr;
+    std::shared_ptr<void> owner;
+};
+std::shared_ptr<const ObserverSlot> g_observer;  // std::atomic_load / atomic_store only
 }  // namespace
 
-void set_progress_observer(ProgressObserver observer, void* user) {
-    g_observer_user.store(user);
-    g_observer.store(observer);
+void set_progress_observer(ProgressObserver observer, void* user, std::shared_ptr<void> owner) {
+    std::shared_ptr<const ObserverSlot> slot;
+    if (observer) slot = std::make_shared<const ObserverSlot>(ObserverSlot{observer, user, owner});
+    std::atomic_store(&g_observer, slot);
 }
 
 void Progress::advance(int64_t n) {
     const int64_t now_done = done_.fetch_add(n, std::memory_order_relaxed) + n;
-    if (const ProgressObserver o = g_observer.load(std::memory_order_relaxed))
-        o(g_observer_user.load(std::memory_order_relaxed), label_.c_str(), now_done, total_);
+    if (const std::shared_ptr<const ObserverSlot> o = std::atomic_load(&g_observer))
+        o->observer(o->user, label_.c_str(), now_done, total_);
     if (!show_ || finished_.load(std::memory_order_relaxed)) return;
     const double fraction =
         total_ > 0 ? double(std::clamp<int64_t>(now_done, 0, total_)) / double(total_) : 1.0;

@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <memory>
 #include <mutex>
 #include <string>
 
@@ -23,9 +24,11 @@ bool progress_enabled();
 
 // An observer that sees every Progress, shown or not (the viewer's progress bars): called
 // from the working threads with the label, units done and total; must be thread-safe.
-// nullptr removes it.
+// nullptr removes it. The function and user are swapped as one, and owner (when given)
+// keeps user alive for calls that started before the observer was removed or replaced.
 using ProgressObserver = void (*)(void* user, const char* label, int64_t done, int64_t total);
-void set_progress_observer(ProgressObserver observer, void* user);
+void set_progress_observer(ProgressObserver observer, void* user,
+                           std::shared_ptr<void> owner = nullptr);
 
 class Progress {
   public:

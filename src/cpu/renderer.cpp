@@ -104,7 +104,8 @@ Scene prepare_scene(const Volume& volume, TransferFunction tf, const SceneOption
     }
     const Scene* prev = options.previous.get();
     if (prev && prev->volume == &volume && prev->bricks &&
-        prev->bricks->brick_size() == options.brick_size &&
+        prev->bricks->brick_size() == options.brick_size && prev->bricks->voxel_dims().x == d.x &&
+        prev->bricks->voxel_dims().y == d.y && prev->bricks->voxel_dims().z == d.z &&
         (!scene.gradients || (prev->bricks->has_gradients() && prev->gradients == scene.gradients)))
         scene.bricks = prev->bricks;
     else

@@ -158,7 +158,9 @@ struct SceneOptions {
     std::shared_ptr<const GradientField> gradients;
     // How the voxel gradients are estimated (core/gradient.h), when they are needed.
     GradientFilter gradient_filter = GradientFilter::Central;
-    // An earlier scene of the same volume: its bricks (which do not depend on the TF) are
+    // An earlier scene of the same volume (the same Volume object, alive and unchanged since:
+    // an address alone cannot tell a new volume from the old one): its bricks (which do not
+    // depend on the TF) are
     // reused when their size matches and their gradient ranges come from the gradients this
     // scene uses (the same field: it holds them alive, so the pointers cannot be reused), or
     // when this scene uses none.

@@ -46,8 +46,8 @@ Framebuffer& StackRenderer::framebuffer(int slot, int width, int height) {
     return *f;
 }
 
-void StackRenderer::check_limits(const StackGeometry& g, int texel_bytes,
-                                 int scratch_floats) const {
+void StackRenderer::check_limits(const StackGeometry& g, int texel_bytes, int scratch_floats,
+                                 int64_t replaced_bytes) const {
     const int limit = context_->info().max_texture_size;
     if (limit > 0 && std::max(g.size_u, g.size_v) > limit)
         throw InputError("settings", "texture-size",
@@ -55,7 +55,7 @@ void StackRenderer::check_limits(const StackGeometry& g, int texel_bytes,
                              " exceeds this GL's MAX_TEXTURE_SIZE " + std::to_string(limit));
     const double texels = double(g.size_u) * double(g.size_v);
     const double bytes = texels * (double(g.slices) * texel_bytes + 4.0 * scratch_floats);
-    const double available = double(available_memory_bytes());
+    const double available = double(available_memory_bytes()) + double(replaced_bytes);
     if (bytes > 0.5 * available) {
         char text[300];
         std::snprintf(text, sizeof text,

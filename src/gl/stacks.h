@@ -62,7 +62,9 @@ class StackRenderer : public Renderer {
     // texel_bytes per texel, with one slice of scratch_floats floats per texel on the CPU,
     // must fit in half the memory available (core/memory.h), else an InputError naming
     // texture-size and slices (a 16384^2 request would otherwise take hours and all memory).
-    void check_limits(const StackGeometry& g, int texel_bytes, int scratch_floats) const;
+    // replaced_bytes: the stack this one replaces, counted as available (it is freed).
+    void check_limits(const StackGeometry& g, int texel_bytes, int scratch_floats,
+                      int64_t replaced_bytes) const;
 
     std::shared_ptr<Context> context_;
 

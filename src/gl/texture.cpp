@@ -34,7 +34,8 @@ class TextureRenderer : public StackRenderer {
     void prepare(const Scene& scene, const Camera& camera, const RenderSettings& s, int axis,
                  RenderStats* stats) override {
         const StackGeometry g = stack_geometry(scene, axis, s.textures.size, s.textures.slices);
-        check_limits(g, texel_bytes(s.textures.format), 4);
+        check_limits(g, texel_bytes(s.textures.format), 4,
+                     stacks_[size_t(axis)] ? stacks_[size_t(axis)]->bytes : 0);
         const double delta = ray_slab_length(g, camera);
         const Vec3 light = camera.light();
         const bool lit = scene.classification->needs_normals();

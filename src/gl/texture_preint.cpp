@@ -52,7 +52,8 @@ class PreintRenderer : public StackRenderer {
     void prepare(const Scene& scene, const Camera& camera, const RenderSettings& s, int axis,
                  RenderStats* stats) override {
         const StackGeometry g = stack_geometry(scene, axis, s.textures.size, s.textures.slices);
-        check_limits(g, 6, 3);  // RGB16 (lit) or luminance16, three floats a texel to build
+        // RGB16 (lit) or luminance16, three floats a texel to build.
+        check_limits(g, 6, 3, stacks_[size_t(axis)] ? stacks_[size_t(axis)]->bytes : 0);
         const bool lit = scene.classification->needs_normals();
         const Vec3 light = camera.light();
         auto& st = stacks_[size_t(axis)];
@@ -79,7 +80,9 @@ class PreintRenderer : public StackRenderer {
         // The table for the central ray's segment length, within the tolerance.
         const double delta = ray_slab_length(g, camera);
         auto& t = tables_[size_t(axis)];
-        if (!t || std::fabs(delta / t->delta - 1) > std::max(s.textures.tolerance, 1e-9)) {
+        // Tolerance 0: built once, as the stacks (StackRenderer::outside_tolerance).
+        if (!t ||
+            (s.textures.tolerance > 0 && std::fabs(delta / t->delta - 1) > s.textures.tolerance)) {
             t = std::make_unique<TableTextures>();
             t->delta = delta;
             upload_table(*scene.classification, delta, t.get());

@@ -112,14 +112,19 @@ TEST(Viewer, OpensInTheBackgroundAndReadsRawFilesWithTheirLayout) {
         run_vvis("view " + q(f("head.raw")) + " --raw 128x128x84:uint8 --hidden --script " +
                  q(f("s1.txt")) + " --prefs " + q(fast_prefs(dir)) + " --width 160 --height 120");
     ASSERT_EQ(raw.status, 0) << raw.output;
-    // File > Open's path: on a thread, the old volume shown until the new one is ready.
+    // File > Open's path: on a thread; an error keeps the old volume, another volume shows
+    // once it is ready, and the sample again gives the first image.
     const RunResult r = run_script(
         dir,
         "renderer raycast-1\nwait\nscreenshot " + f("a.png") + "\nopen-background " +
-            f("missing.nrrd") + "\nwait\nexpect-error\nopen-background " +
-            kSample.substr(1, kSample.size() - 2) + "\nwait\nscreenshot " + f("b.png") + "\nquit\n",
+            f("missing.nrrd") + "\nwait\nexpect-error\nscreenshot " + f("still.png") +
+            "\nopen-background " + test::shared_data("nut.nhdr") + "\nwait\nscreenshot " +
+            f("nut.png") + "\nopen-background " + kSample.substr(1, kSample.size() - 2) +
+            "\nwait\nscreenshot " + f("b.png") + "\nquit\n",
         160, 120);
     ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_GT(psnr(read_image(f("a.png")), read_image(f("still.png"))), 60);
+    EXPECT_LT(psnr(read_image(f("a.png")), read_image(f("nut.png"))), 30) << "another volume";
     EXPECT_GT(psnr(read_image(f("a.png")), read_image(f("b.png"))), 60) << "the same head again";
     EXPECT_GT(psnr(read_image(f("raw.png")), read_image(f("a.png"))), 60)
         << "the raw file with its layout is the same volume";

@@ -36,6 +36,7 @@ struct StructureInfo {
     // that holds none (a DICOMDIR, a report).
     bool has_rows = false;
     uint64_t stray_bytes = 0;
+    bool float_pixels = false;  // Float or Double Float Pixel Data (7FE0,0008/0009): not read
 };
 
 bool is_long_vr(const char* vr) {
@@ -187,6 +188,7 @@ class StructureWalker {
         const uint64_t value = pos + header;
         if (value > end) throw error(g, e, pos, "the data ends inside its header");
         if (top && g == kRows.group && e == kRows.element) info_.has_rows = true;
+        if (top && g == 0x7FE0 && (e == 0x0008 || e == 0x0009)) info_.float_pixels = true;
         const bool undefined = length == 0xFFFFFFFFu;
         if (top && g == kPixelData.group && e == kPixelData.element) {
             pixel_data(value, length, undefined, g, e, pos);
@@ -434,7 +436,9 @@ bool read_slice_header(const std::string& path, SliceHeader* out) {
     silence_gdcm();
     const uint64_t size = file_size(path);
     const StructureInfo info = StructureWalker(path, size).walk();
-    if (!info.has_pixels && (info.has_rows || info.stray_bytes > 0))
+    // An image whose pixels are missing is truncated; one with float pixels (a parametric
+    // map) is an image this reader does not read, skipped in a folder as before.
+    if (!info.has_pixels && !info.float_pixels && (info.has_rows || info.stray_bytes > 0))
         throw InputError(path, tag_name(kPixelData),
                          "missing: the file " +
                              std::string(info.has_rows ? "describes an image (Rows)"

@@ -197,6 +197,7 @@ Volume read_fld(const std::string& path) {
         check_spacing(spacing, path, "max_ext");
         apply_exact_spacing(header.exact_spacing, n, s);
         spacing = {s[0], s[1], s[2]};
+        check_spacing(spacing, path, "# " + kSpacingComment);
     }
 
     const uint64_t need = uint64_t(count) * voxel_bytes(spec.type);

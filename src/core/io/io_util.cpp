@@ -482,21 +482,34 @@ void write_file_atomic(const std::string& path, const std::function<void(std::FI
     write_files_atomic({AtomicFile{path, write}});
 }
 
-bool same_file(const std::string& a, const std::string& b) {
-    if (a == b) return true;
+FileKey file_key(const std::string& path) {
+    FileKey k;
+    struct stat st;
+    if (::stat(path.c_str(), &st) == 0) {
+        k.exists = true;
+        k.device = uint64_t(st.st_dev);
+        k.inode = uint64_t(st.st_ino);
+        return k;
+    }
+    // Absolute first: weakly_canonical keeps a relative path relative where no part of it
+    // exists yet ("out.png" and "./out.png" would differ).
     namespace fs = std::filesystem;
     std::error_code ec;
-    if (fs::equivalent(a, b, ec)) return true;
-    const fs::path ca = fs::weakly_canonical(a, ec);
-    if (ec) return false;
-    const fs::path cb = fs::weakly_canonical(b, ec);
-    return !ec && ca == cb;
+    const fs::path absolute = fs::absolute(path, ec);
+    const fs::path canonical = ec ? fs::path(path) : fs::weakly_canonical(absolute, ec);
+    k.path = (ec ? absolute : canonical).lexically_normal().string();
+    return k;
+}
+
+bool same_file(const std::string& a, const std::string& b) {
+    return a == b || file_key(a) == file_key(b);
 }
 
 void check_not_an_input(const std::string& output, const std::string& field,
                         const std::vector<std::string>& inputs) {
+    const FileKey k = file_key(output);
     for (const std::string& in : inputs)
-        if (same_file(output, in))
+        if (in == output || file_key(in) == k)
             throw InputError(
                 output, field,
                 "is also an input (" + in + "); choose another name so the input stays");

@@ -141,9 +141,21 @@ std::string resolve_data_file(const std::string& header_path, const std::string&
 // path removes those whose process is gone.
 void write_file_atomic(const std::string& path, const std::function<void(std::FILE*)>& write);
 
-// Whether a and b name the same file: the same text, hard links (std::filesystem::equivalent)
-// or, for files that do not exist yet, the same path once "." and ".." and links in the
-// folders are resolved (weakly_canonical).
+// A file's identity: its device and inode where it exists (so links and other names of it
+// compare equal), else its absolute path with ".", ".." and links in the folders resolved.
+struct FileKey {
+    bool exists = false;
+    uint64_t device = 0, inode = 0;
+    std::string path;
+    bool operator<(const FileKey& o) const {
+        if (exists != o.exists) return exists < o.exists;
+        if (exists) return device != o.device ? device < o.device : inode < o.inode;
+        return path < o.path;
+    }
+    bool operator==(const FileKey& o) const { return !(*this < o) && !(o < *this); }
+};
+FileKey file_key(const std::string& path);
+// Whether a and b name the same file (the same text, or the same FileKey).
 bool same_file(const std::string& a, const std::string& b);
 // An InputError (output, field) when output is one of inputs: writing it would replace a
 // file the data came from (a header's detached data file, a slice of a series, a TF).
