@@ -495,7 +495,23 @@ void Viewer::frame() {
     glViewport(0, 0, fb_width_, fb_height_);
     glClearColor(0, 0, 0, 1);
     glClear(GL_COLOR_BUFFER_BIT);
-    if (!image_.empty()) gl::draw_fullscreen(image_texture_.name());
+    if (!image_.empty()) {
+        // The image keeps its aspect ratio (a fixed render size from the preferences was
+        // stretched over the window): centred, black bars where the window is wider or taller.
+        const double ia = double(image_.width) / image_.height,
+                     wa = double(fb_width_) / fb_height_;
+        int vx = 0, vy = 0, vw = fb_width_, vh = fb_height_;
+        if (ia > wa * 1.002) {
+            vh = std::max(1, int(std::lround(fb_width_ / ia)));
+            vy = (fb_height_ - vh) / 2;
+        } else if (ia < wa / 1.002) {
+            vw = std::max(1, int(std::lround(fb_height_ * ia)));
+            vx = (fb_width_ - vw) / 2;
+        }
+        glViewport(vx, vy, vw, vh);
+        gl::draw_fullscreen(image_texture_.name());
+        glViewport(0, 0, fb_width_, fb_height_);
+    }
     ImGui_ImplOpenGL2_RenderDrawData(ImGui::GetDrawData());
 }
 

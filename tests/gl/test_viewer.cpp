@@ -130,6 +130,35 @@ TEST(Viewer, OpensInTheBackgroundAndReadsRawFilesWithTheirLayout) {
         << "the raw file with its layout is the same volume";
 }
 
+TEST(Viewer, AFixedRenderSizeKeepsItsAspectRatio) {
+    if (!have_display()) GTEST_SKIP() << "no DISPLAY (scripts/test runs this under xvfb-run)";
+    TempDir dir;
+    write_text(dir.file("square.conf"),
+               "texture_size_exponent = 6\nslices_exponent = 6\n"
+               "preview_size = 64\nstep = 1\nimage_width = 120\n"
+               "image_height = 120\n");
+    const RunResult r = run_script(
+        dir,
+        "renderer raycast-1\nwheel 15\nwait\nwindow-screenshot " + dir.file("w.png") + "\nquit\n",
+        320, 240, dir.file("square.conf"));
+    ASSERT_EQ(r.status, 0) << r.output;
+    const Image w = read_image(dir.file("w.png"));
+    ASSERT_EQ(w.width, 320);
+    // A square image in a 320 x 240 window: 240 x 240 in the middle, black bars of 40
+    // columns on each side (below the menu bar). Zoomed in, the head fills the image, so a
+    // stretched image would cover the bars. Zoomed in, the head fills the image, so a
+    // stretched image would cover the bars.
+    double bars = 0, middle = 0;
+    for (int y = 40; y < 230; ++y)
+        for (int x = 0; x < 320; ++x) {
+            const float* p = w.pixel(x, y);
+            const double v = p[0] + p[1] + p[2];
+            (x < 38 || x >= 282 ? bars : middle) += v;
+        }
+    EXPECT_EQ(bars, 0.0) << "nothing is drawn in the bars";
+    EXPECT_GT(middle, 100.0) << "the head is drawn in the middle";
+}
+
 TEST(Viewer, BadFilesShowAnErrorAndKeepThePreviousVolume) {
     if (!have_display()) GTEST_SKIP() << "no DISPLAY";
     TempDir dir;
