@@ -123,16 +123,33 @@ void Viewer::show_error(const std::string& message) {
 
 namespace {
 
+// The viewer's scenes: gradients always (iso and first-hit shade; they exist anyway for the
+// 2D histogram), made with the preference's filter.
+SceneOptions scene_options(std::shared_ptr<const GradientField> gradients, GradientFilter filter) {
+    SceneOptions so;
+    so.need_gradients = true;
+    so.gradients = std::move(gradients);
+    so.gradient_filter = filter;
+    return so;
+}
+
+// The gradients with `filter` and what depends on them (the 2D histogram, the scene), into *l.
+void derive_from_gradients(LoadedVolume* l, GradientFilter filter) {
+    l->gradients = std::make_shared<const GradientField>(compute_gradients(*l->volume, filter));
+    l->histogram_2d = compute_histogram_2d(*l->volume, *l->gradients, 256, 256);
+    l->scene = std::make_shared<const Scene>(
+        prepare_scene(*l->volume, l->tf, scene_options(l->gradients, filter)));
+}
+
 // Everything opening a volume needs before it is shown; throws what the reader throws.
 LoadedVolume load_volume(const std::string& path, const ReadOptions& read, GradientFilter filter) {
     LoadedVolume l;
     l.volume = std::make_shared<Volume>(read_volume(path, read));
-    l.gradients = std::make_shared<const GradientField>(compute_gradients(*l.volume, filter));
     l.tf = automatic_transfer_function(*l.volume);
     const std::vector<IsovalueSuggestion> best = suggest_isovalues(*l.volume, 1);
     l.isovalue = best.empty() ? 0.5 : best.front().density;  // iso, first-hit
     l.histogram = compute_histogram(*l.volume, 256);
-    l.histogram_2d = compute_histogram_2d(*l.volume, *l.gradients, 256, 256);
+    derive_from_gradients(&l, filter);
     return l;
 }
 
@@ -194,24 +211,16 @@ void Viewer::finish_open() {
 
 void Viewer::show_volume(LoadedVolume l) {
     // What can throw first (out of memory on a big volume), the members after: on an error
-    // the previous volume, TF and scene stay as they were.
-    if (l.gradients->filter != prefs_.gradient_filter) {
-        // The preference changed while the volume loaded in the background.
-        l.gradients = std::make_shared<const GradientField>(
-            compute_gradients(*l.volume, prefs_.gradient_filter));
-        l.histogram_2d = compute_histogram_2d(*l.volume, *l.gradients, 256, 256);
-    }
-    SceneOptions so;
-    so.need_gradients = true;  // as set_tf
-    so.gradients = l.gradients;
-    so.gradient_filter = prefs_.gradient_filter;
-    auto scene = std::make_shared<const Scene>(prepare_scene(*l.volume, l.tf, so));
+    // the previous volume, TF and scene stay as they were. The preference may have changed
+    // while the volume loaded in the background.
+    if (l.gradients->filter != prefs_.gradient_filter)
+        derive_from_gradients(&l, prefs_.gradient_filter);
     isovalue_ = l.isovalue;
     volume_ = std::move(l.volume);  // the scene points at *volume_, which does not move
     gradients_ = std::move(l.gradients);
     histogram_ = std::move(l.histogram);
     histogram_2d_ = std::move(l.histogram_2d);
-    scene_ = std::move(scene);
+    scene_ = std::move(l.scene);
     tf_ = std::move(l.tf);
     edited_tf_ = tf_;
     pending_.reset();
@@ -225,10 +234,7 @@ void Viewer::show_volume(LoadedVolume l) {
 
 void Viewer::set_tf(TransferFunction tf) {
     if (!volume_) return;
-    SceneOptions so;
-    so.need_gradients = true;  // iso and first-hit shade; the gradients exist anyway
-    so.gradients = gradients_;
-    so.gradient_filter = prefs_.gradient_filter;
+    SceneOptions so = scene_options(gradients_, prefs_.gradient_filter);
     so.previous = scene_;  // its bricks, when only the classification changes
     scene_ = std::make_shared<const Scene>(prepare_scene(*volume_, tf, so));
     tf_ = std::move(tf);
@@ -379,9 +385,7 @@ RenderSettings Viewer::settings(bool preview) const {
     s.textures.stacks = prefs_.texture_stacks;
     s.textures.format = prefs_.texture_format;
     s.textures.gradient_aware = prefs_.preint_gradient_aware;
-    // While the mouse drags, the stacks stay as classified (vvis manual 5.1: "rotating and
-    // zooming is not affected"); on release the tolerance decides.
-    s.textures.tolerance = preview ? 0.0 : prefs_.texture_reclassify;
+    s.textures.tolerance = prefs_.texture_reclassify;
     s.shearwarp.min_opacity = prefs_.shearwarp_min_opacity;
     s.shearwarp.intermediate_scale = preview ? 1 : prefs_.shearwarp_intermediate_scale;
     s.isovalue = s.hit_threshold = isovalue_;
@@ -401,9 +405,10 @@ void Viewer::request_render() {
                 gl_renderer_name_ = renderer_;
             }
             // Full size and interpolation even while dragging (the GPU's speed does not
-            // depend on them much); only the re-classification waits for the release.
+            // depend on them much). The stacks stay as classified until the release (vvis
+            // manual 5.1: "rotating and zooming is not affected"): tolerance 0 = as they are.
             RenderSettings s = settings(false);
-            s.textures.tolerance = settings(preview).textures.tolerance;
+            if (preview) s.textures.tolerance = 0;
             RenderStats st;
             show_image(gl_renderer_->render(*scene_, view_for(false), s, &st));
             frame_ms_ = st.total_ms;
@@ -498,8 +503,7 @@ void Viewer::frame() {
     if (!image_.empty()) {
         // The image keeps its aspect ratio (a fixed render size from the preferences was
         // stretched over the window): centred, black bars where the window is wider or taller.
-        const double ia = double(image_.width) / image_.height,
-                     wa = double(fb_width_) / fb_height_;
+        const double ia = double(image_.width) / image_.height, wa = double(fb_width_) / fb_height_;
         int vx = 0, vy = 0, vw = fb_width_, vh = fb_height_;
         if (ia > wa * 1.002) {
             vh = std::max(1, int(std::lround(fb_width_ / ia)));

@@ -35,6 +35,7 @@ struct LoadedVolume {
     double isovalue = 0.5;
     Histogram1D histogram;
     Histogram2D histogram_2d;
+    std::shared_ptr<const Scene> scene;  // of volume, gradients and tf
 };
 
 // The viewer's background jobs (File > Convert, File > Open): progress, and the result once
