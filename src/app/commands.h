@@ -36,7 +36,7 @@ Spacing parse_spacing(const std::string& text, const std::string& field);
 std::string human_bytes(double bytes);
 
 // An InputError naming an output and its option when it is one of the inputs (by name, or as
-// the same file under another name: "./a.nrrd", a link; io::same_file) or another output:
+// the same file under another name: "./a.nrrd", a link; io::FileKey) or another output:
 // writing it would replace a file the command read or just wrote. Empty paths are skipped.
 // inputs: the volume's files (Volume::files: data files and slices included) and the TF.
 struct OutputFile {

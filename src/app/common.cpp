@@ -77,9 +77,7 @@ void check_outputs(const std::vector<std::string>& inputs, const std::vector<Out
         if (o.path.empty()) continue;
         const io::FileKey k = io::file_key(o.path);
         if (const auto it = in.find(k); it != in.end())
-            throw InputError(
-                o.path, o.field,
-                "is also an input (" + it->second + "); choose another name so the input stays");
+            throw io::overwrite_error(o.path, o.field, it->second);
         const auto [it, added] = out.emplace(k, &o);
         if (!added)
             throw InputError(

@@ -501,18 +501,17 @@ FileKey file_key(const std::string& path) {
     return k;
 }
 
-bool same_file(const std::string& a, const std::string& b) {
-    return a == b || file_key(a) == file_key(b);
+InputError overwrite_error(const std::string& output, const std::string& field,
+                           const std::string& input) {
+    return InputError(output, field,
+                      "is also an input (" + input + "); choose another name so the input stays");
 }
 
 void check_not_an_input(const std::string& output, const std::string& field,
                         const std::vector<std::string>& inputs) {
     const FileKey k = file_key(output);
     for (const std::string& in : inputs)
-        if (in == output || file_key(in) == k)
-            throw InputError(
-                output, field,
-                "is also an input (" + in + "); choose another name so the input stays");
+        if (in == output || file_key(in) == k) throw overwrite_error(output, field, in);
 }
 
 }  // namespace vvis::io

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "core/error.h"
 #include "core/volume.h"
 
 namespace vvis::io {
@@ -155,12 +156,14 @@ struct FileKey {
     bool operator==(const FileKey& o) const { return !(*this < o) && !(o < *this); }
 };
 FileKey file_key(const std::string& path);
-// Whether a and b name the same file (the same text, or the same FileKey).
-bool same_file(const std::string& a, const std::string& b);
-// An InputError (output, field) when output is one of inputs: writing it would replace a
-// file the data came from (a header's detached data file, a slice of a series, a TF).
+// An InputError (output, field) when output is one of inputs (the same text or FileKey):
+// writing it would replace a file the data came from (a header's detached data file, a
+// slice of a series, a TF). overwrite_error is that error, for callers that match files
+// themselves (app::check_outputs).
 void check_not_an_input(const std::string& output, const std::string& field,
                         const std::vector<std::string>& inputs);
+InputError overwrite_error(const std::string& output, const std::string& field,
+                           const std::string& input);
 // Files that belong together (a header and its data file): every temporary is written and
 // synced first, then they are renamed in order, so a crash can pair a new file with an old
 // one only between two renames (microseconds), not while a large file is being written.
