@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/generators.h"
 #include "core/volume_io.h"
 #include "test_util.h"
 
@@ -119,6 +120,45 @@ TEST(Cli, TiffSeriesConvertsToDatNrrdNiftiWithIdenticalVoxels) {
         ASSERT_EQ(g.status, 0) << g.output;
         const Volume glob = read_volume(dir.file("g.nrrd"));
         EXPECT_EQ(std::memcmp(glob.bytes(), series.bytes(), glob.byte_count()), 0);
+    }
+}
+
+// vvis generate writes the generators' volumes as they are in memory, in any writable format;
+// bad kinds, sizes, types and formats exit 2 before anything is made.
+TEST(Cli, GenerateWritesTheTestVolumes) {
+    TempDir dir;
+    struct Case {
+        const char* args;
+        const char* file;
+        Volume expected;
+    };
+    const Case cases[] = {
+        {"ml 17", "ml.nrrd", make_marschner_lobb(17)},
+        {"sphere 12 --type uint16", "s.mhd", make_test_sphere(12, VoxelType::UInt16)},
+        {"ml 9 --type float32 --gzip", "f.nhdr", make_marschner_lobb(9, VoxelType::Float32)}};
+    for (const Case& c : cases) {
+        SCOPED_TRACE(c.args);
+        const test::RunResult r =
+            run_vvis(std::string("generate ") + c.args + " -o " + quoted(dir.file(c.file)));
+        ASSERT_EQ(r.status, 0) << r.output;
+        const Volume back = read_volume(dir.file(c.file));
+        EXPECT_EQ(back.dims(), c.expected.dims());
+        EXPECT_EQ(back.type(), c.expected.type());
+        ASSERT_EQ(back.byte_count(), c.expected.byte_count());
+        EXPECT_EQ(std::memcmp(back.bytes(), c.expected.bytes(), back.byte_count()), 0);
+    }
+    for (const char* bad :
+         {"cube 8 -o x.nrrd", "ml 1 -o x.nrrd", "ml 5000 -o x.nrrd", "ml 8 -o x.png",
+          "ml 8 -o x.dat --gzip", "ml 8 --type int8 -o x.nrrd"}) {
+        SCOPED_TRACE(bad);
+        const std::string args = bad;
+        const size_t o = args.find("-o ") + 3, end = args.find(' ', o);
+        const std::string name = args.substr(o, end - o);
+        const test::RunResult r =
+            run_vvis("generate " + args.substr(0, o) + quoted(dir.file(name)) +
+                     (end == std::string::npos ? "" : args.substr(end)));
+        EXPECT_EQ(r.status, 2) << r.output;
+        EXPECT_FALSE(std::filesystem::exists(dir.file(name)));
     }
 }
 

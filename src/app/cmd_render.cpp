@@ -82,9 +82,27 @@ Image upscale(const Image& small, int width, int height) {
     return big;
 }
 
+// A JSON string's body: quotes, backslashes and control characters escaped.
+std::string json_escape(const std::string& text) {
+    std::string out;
+    for (const char ch : text) {
+        if (ch == '"' || ch == '\\') {
+            out += '\\', out += ch;
+        } else if (static_cast<unsigned char>(ch) < 0x20) {
+            char buf[8];
+            std::snprintf(buf, sizeof buf, "\\u%04x", unsigned(static_cast<unsigned char>(ch)));
+            out += buf;
+        } else {
+            out += ch;
+        }
+    }
+    return out;
+}
+
 void write_stats(const std::string& path, const RenderOptions& o, double setup_ms,
-                 const std::vector<std::pair<double, RenderStats>>& frames) {
+                 const std::string& gl, const std::vector<std::pair<double, RenderStats>>& frames) {
     std::string j = "{\n  \"renderer\": \"" + o.renderer + "\",\n";
+    if (!gl.empty()) j += "  \"gl\": \"" + json_escape(gl) + "\",\n";
     char buf[512];
     int width = 0, height = 0;
     parse_image_size(o.size, "--size", &width, &height);  // validated before rendering
@@ -97,11 +115,13 @@ void write_stats(const std::string& path, const RenderOptions& o, double setup_m
         std::snprintf(
             buf, sizeof buf,
             "    {\"azimuth\": %.6g, \"ms\": %.3f, \"setup_ms\": %.3f, \"classify_ms\": %.3f, "
-            "\"rays_ms\": %.3f, \"rays\": %lld, \"samples\": %lld, \"bricks_skipped\": %lld, "
-            "\"rays_terminated\": %lld, \"threads\": %d}%s\n",
-            frames[i].first, s.total_ms, s.setup_ms, s.classify_ms, s.render_ms, (long long)s.rays,
-            (long long)s.samples, (long long)s.bricks_skipped, (long long)s.rays_terminated,
-            s.threads, i + 1 < frames.size() ? "," : "");
+            "\"rays_ms\": %.3f, \"readback_ms\": %.3f, \"rays\": %lld, \"samples\": %lld, "
+            "\"bricks_skipped\": %lld, \"rays_terminated\": %lld, \"threads\": %d, "
+            "\"texture_bytes\": %lld, \"texture_bytes_built\": %lld}%s\n",
+            frames[i].first, s.total_ms, s.setup_ms, s.classify_ms, s.render_ms, s.readback_ms,
+            (long long)s.rays, (long long)s.samples, (long long)s.bricks_skipped,
+            (long long)s.rays_terminated, s.threads, (long long)s.texture_bytes,
+            (long long)s.texture_bytes_built, i + 1 < frames.size() ? "," : "");
         j += buf;
     }
     j += "  ]\n}\n";
@@ -205,6 +225,18 @@ void run(const RenderOptions& o) {
             "a raycast-preint setting");
     std::unique_ptr<Renderer> renderer =
         create_renderer_for_backend(o.renderer, o.backend, o.device);
+    // Which GL draws (a GPU's or llvmpipe's), said before the timings that depend on it.
+    std::string gl_description;
+#ifdef VVIS_HAVE_GL
+    bool gl_renderer = false;
+    for (const RendererInfo& r : registered_renderers())
+        gl_renderer = gl_renderer || (r.name == o.renderer && r.backend == "gl");
+    if (gl_renderer || (!o.backend.empty() && o.backend != "cpu")) {
+        const gl::ContextInfo& info = gl::shared_context()->info();
+        gl_description = "GL " + info.version + " on " + info.renderer + " (" + info.backend + ")";
+        std::printf("%s\n", gl_description.c_str());
+    }
+#endif
     std::unique_ptr<tbb::global_control> limit;
     if (o.threads > 0)
         limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
@@ -280,7 +312,7 @@ void run(const RenderOptions& o) {
             path.c_str());
         all.emplace_back(view.azimuth, st);
     }
-    if (!o.stats.empty()) write_stats(o.stats, o, setup_ms, all);
+    if (!o.stats.empty()) write_stats(o.stats, o, setup_ms, gl_description, all);
 }
 
 }  // namespace

@@ -14,6 +14,7 @@ namespace vvis::app {
 
 void add_info_command(CLI::App& app);
 void add_convert_command(CLI::App& app);
+void add_generate_command(CLI::App& app);
 void add_histogram_command(CLI::App& app);
 void add_tf_command(CLI::App& app);
 void add_render_command(CLI::App& app);  // needs register_cpu_renderers() first

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
     app.set_version_flag("--version", "vvis 0.1");
     vvis::app::add_info_command(app);
     vvis::app::add_convert_command(app);
+    vvis::app::add_generate_command(app);
     vvis::app::add_histogram_command(app);
     vvis::app::add_tf_command(app);
     vvis::register_cpu_renderers();

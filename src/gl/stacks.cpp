@@ -180,7 +180,10 @@ Image StackRenderer::render(const Scene& scene, const View& view, const RenderSe
             if (weight[i] > 0) draw_fullscreen(framebuffers_[size_t(1 + i)]->texture(), weight[i]);
     }
     check_gl(name().c_str());
+    glFinish();  // the drawing done, so that the read-back is timed on its own
+    const auto t_read = std::chrono::steady_clock::now();
     Image image = target.read();
+    st.readback_ms = ms_since(t_read);
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     st.render_ms = ms_since(t_draw);
     apply_brightness(image, settings.brightness);

@@ -35,11 +35,13 @@ class UploadingRenderer : public Renderer {
         glClear(GL_COLOR_BUFFER_BIT);
         const Texture t = upload_image(cpu_image, /*exact=*/true);
         draw_fullscreen(t.name());
+        glFinish();
+        const auto t_read = std::chrono::steady_clock::now();
         Image image = framebuffer_->read();
         glBindFramebuffer(GL_FRAMEBUFFER, 0);
-        const double ms =
-            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-                .count();
+        const auto t1 = std::chrono::steady_clock::now();
+        const double ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
+        st.readback_ms = std::chrono::duration<double, std::milli>(t1 - t_read).count();
         st.render_ms += ms;
         st.total_ms += ms;
         st.texture_bytes = st.texture_bytes_built = int64_t(16) * view.width * view.height;

@@ -1,5 +1,9 @@
 // The GL back ends from the command line: vvis render --backend, GL renderers by name,
 // screenshots, vvis budget.
+#include <cstdlib>
+#include <string>
+#include <vector>
+
 #include "core/generators.h"
 #include "core/volume_io.h"
 #include "gl_test_util.h"
@@ -80,6 +84,53 @@ TEST(GlCli, BadBackendsAndTextureSettingsAreInputErrors) {
     EXPECT_EQ(r.status, 2) << r.output;
     EXPECT_NE(r.output.find("--backend"), std::string::npos) << r.output;
     EXPECT_EQ(run_vvis("budget " + kSample + " --budget 1e30").status, 2);
+}
+
+// The numbers of `key` in a stats JSON, in order (one per frame for the frames' keys).
+std::vector<double> json_numbers(const std::string& json, const std::string& key) {
+    std::vector<double> v;
+    const std::string k = "\"" + key + "\": ";
+    for (size_t at = json.find(k); at != std::string::npos; at = json.find(k, at + 1))
+        v.push_back(std::strtod(json.c_str() + at + k.size(), nullptr));
+    return v;
+}
+
+// What the GPU check (scripts/gpu-run) reads: the GL that drew, named in the output and the
+// JSON; per frame the read-back time (within rays_ms) and the texture bytes built, so that
+// frames that build a stack can be told apart from those that only draw.
+TEST(GlCli, StatsNameTheGlAndSeparateReadbackAndBuilds) {
+    TempDir dir;
+    const std::string json = dir.file("t.json");
+    // Azimuths 0 and 180 use the same (z) stack: built once at tolerance 0.
+    const RunResult r = run_vvis("render " + kSample +
+                                 " --renderer texture --reclassify 0 --size 32x32 --turntable 2"
+                                 " --backend egl-surfaceless -o " +
+                                 q(dir.file("t.png")) + " --stats " + q(json));
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("GL "), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("(egl-surfaceless)"), std::string::npos) << r.output;
+    const std::string text = read_text(json);
+    EXPECT_NE(text.find("\"gl\": \"GL "), std::string::npos) << text;
+    const std::vector<double> readback = json_numbers(text, "readback_ms"),
+                              rays = json_numbers(text, "rays_ms"),
+                              built = json_numbers(text, "texture_bytes_built");
+    ASSERT_EQ(readback.size(), 2u) << text;
+    ASSERT_EQ(rays.size(), 2u);
+    ASSERT_EQ(built.size(), 2u);
+    for (int i = 0; i < 2; ++i) {
+        EXPECT_GT(readback[size_t(i)], 0.0);
+        EXPECT_LE(readback[size_t(i)], rays[size_t(i)]);
+    }
+    EXPECT_GT(built[0], 0.0);
+    EXPECT_EQ(built[1], 0.0);
+    // CPU renderers on the CPU name no GL and read nothing back.
+    ASSERT_EQ(run_vvis("render " + kSample + " --renderer mip --size 16x16 -o " +
+                       q(dir.file("m.png")) + " --stats " + q(dir.file("m.json")))
+                  .status,
+              0);
+    const std::string cpu = read_text(dir.file("m.json"));
+    EXPECT_EQ(cpu.find("\"gl\""), std::string::npos) << cpu;
+    EXPECT_EQ(json_numbers(cpu, "readback_ms"), std::vector<double>{0.0});
 }
 
 TEST(GlCli, BudgetPrintsThePlansAndPicksOneWithinTheBudget) {
