@@ -42,6 +42,26 @@ TEST(ClassifyOptics, EmissionWeightIsStableAndExact) {
     EXPECT_LE(segment_alpha(1e6, 1.0), 1.0);
 }
 
+// The inline float opacity agrees with -expm1(-x) to float precision everywhere: across both
+// branches (the series below 1/2, the range reduction above), at the branch point, for tiny
+// and huge x, infinity (1) and NaN (NaN).
+TEST(ClassifyOptics, FastSegmentAlphaMatchesExpm1) {
+    double worst = 0, worst_x = 0;
+    for (double e = -30; e <= 10; e += 0.001) {
+        const float x = float(std::exp2(e));
+        const double exact = -std::expm1(-double(x));
+        const double rel = std::fabs(double(fast_segment_alpha(x)) - exact) / exact;
+        if (rel > worst) worst = rel, worst_x = x;
+    }
+    EXPECT_LT(worst, 1.2e-7) << "at x = " << worst_x;  // 2 float ulps
+    for (float x : {0.5f, std::nextafter(0.5f, 0.0f), 1e-30f, 0.0f, 88.0f, 699.0f, 1e30f})
+        EXPECT_NEAR(fast_segment_alpha(x), -std::expm1(-double(x)),
+                    1.2e-7 * -std::expm1(-double(x)))
+            << x;
+    EXPECT_EQ(fast_segment_alpha(INFINITY), 1.0f);
+    EXPECT_TRUE(std::isnan(fast_segment_alpha(NAN)));
+}
+
 TEST(ClassifyModel, FirstEnabledMatchWins) {
     TransferFunction tf;
     tf.items = {box(0.2, 0.6, 0, 1, 1.0f, 0.5), box(0.4, 0.8, 0, 1, 0.25f, 2.0)};

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 namespace vvis {
 
@@ -27,6 +29,34 @@ inline double correct_opacity(double alpha, double base_delta, double delta) {
     if (alpha >= 1.0) return 1.0;
     if (alpha <= 0.0) return 0.0;
     return -std::expm1(std::log1p(-alpha) * (delta / base_delta));
+}
+
+// segment_alpha in float for hot loops (shear-warp's partial slabs): 1 - exp(-x) for x >= 0,
+// 1 for x = inf, NaN for NaN, within 1e-7 relative of -expm1(-x) (tests/test_classify_model),
+// inline and without a library call (libm's expm1f was 6 % of a Marschner-Lobb frame).
+// Below 1/2 the series x (1 - x/2 (1 - x/3 (...))) to x^10; above, exp(-x) = 2^-k exp(-r)
+// with r = x - k ln 2 in [-ln 2 / 2, ln 2 / 2] and exp's series to r^9 (error < 1e-10).
+inline float fast_segment_alpha(float xf) {
+    // 1 / i (multiplications: a division by a constant stays a division in IEEE code).
+    constexpr double kInv[11] = {0,       1,       1.0 / 2, 1.0 / 3, 1.0 / 4, 1.0 / 5,
+                                 1.0 / 6, 1.0 / 7, 1.0 / 8, 1.0 / 9, 1.0 / 10};
+    const double x = xf;
+    if (x < 0.5) {
+        double t = 1;
+        for (int i = 10; i >= 2; --i) t = 1 - x * kInv[i] * t;
+        return float(x * t);
+    }
+    if (!(x < 700)) return x == x ? 1.0f : xf;  // exp(-x) is 0 in float long before
+    constexpr double kInvLn2 = 1.4426950408889634, kLn2 = 0.6931471805599453;
+    const int k = int(x * kInvLn2 + 0.5);
+    const double r = x - k * kLn2;
+    double e = 1;
+    for (int i = 9; i >= 1; --i) e = 1 - r * kInv[i] * e;  // exp(-r)
+    // 2^-k as a double's bits (k <= 1010 here, so 1023 - k stays a normal exponent).
+    const uint64_t bits = uint64_t(1023 - k) << 52;
+    double scale;
+    std::memcpy(&scale, &bits, sizeof scale);
+    return float(1 - e * scale);
 }
 
 // Extinction (per unit length) of an opacity given per base length: -ln(1 - alpha)/base.

@@ -70,7 +70,8 @@ Factor factor_view(const Camera& camera, const Volume& volume, int scale) {
 // ---- [tables] and the shading kernels: shearwarp_shade.h ----
 using namespace sw_composite;
 
-constexpr int kBand = 16;  // intermediate scanlines composited together
+constexpr int kBand = 16;         // intermediate scanlines composited together
+constexpr int kPrefetchRows = 2;  // composite_step's prefetch distance, in slice rows
 
 // composite_step: one slice (in front-to-back order) of intermediate scanline y.
 // cover[0..1]: the pixels of the scanline whose rays meet the volume (an interval: the
@@ -156,8 +157,29 @@ void composite_step(const CompositeContext& c, int y, const SliceSpan& span, flo
     const int xb1 = std::min(x_hi, f.scale * (run1.start + run1.length) + span.first - 1);
     const int x_first = next_open(next, std::max(x_lo, f.scale * run0.start + span.first));
     if (x_first > xb1) return;
+    // The first sample this walk takes is most often a cache miss (a new slice each step);
+    // the row kPrefetchRows further on is the one scanline y + kPrefetchRows reads in this
+    // slice a few steps later (at scale 1), and its walk mostly starts near this one's:
+    // prefetching the samples of its run at this walk's first column took the 256^3
+    // sphere's frame (linear, one thread, 8 views) from 3.20-3.35 to 2.79-2.90 ms and left
+    // Marschner-Lobb's unchanged. Prefetching every sample of the band's rows a slice ahead
+    // was slower (it fetches those behind opaque pixels), and so was finding the first open
+    // pixel of that row's runs exactly (the link walks cost more than they saved).
+    if (r + kPrefetchRows < e.nv) {
+        const int k0 = slice.row_begin[size_t(r + kPrefetchRows)],
+                  k1 = slice.row_begin[size_t(r + kPrefetchRows) + 1];
+        const int uf = (x_first - span.first) / f.scale;
+        for (int k = k0; k < k1; ++k) {
+            const SwRun& run = slice.runs[size_t(k)];
+            if (run.start + run.length <= uf) continue;
+            __builtin_prefetch(e.samples.data() + run.data +
+                               (e.linear ? 2 : 1) * (std::max(uf, run.start) - run.start));
+            break;
+        }
+    }
     cover[2] = std::min(cover[2], x_first), cover[3] = std::max(cover[3], xb1);
-    int n = 0;  // visible samples in pending
+    int n = 0;          // visible samples in pending
+    int x_pending = 0;  // nearest: the pixel of the sample being taken
     if (e.linear) {
         const int v0 = r;
         const float fv = v0 == e.nv - 1 ? 0.0f : float(v - v0);
@@ -225,21 +247,37 @@ void composite_step(const CompositeContext& c, int y, const SliceSpan& span, flo
             walk_runs(slice, kb, ke, f.scale, span.first, x_first, x_hi, next, sample);
         }
     } else {
-        const auto sample = [&](const SwRun& run, int x) {
-            const int a = run.start, len = run.length;
-            const SwSample* r0 = e.samples.data() + run.data;
-            // floor(s + 0.5) for s = x / scale + cu > -1.5, as a truncation (no std::floor).
-            const int un = std::clamp(int(x * inv_scale + cu + 1.5) - 1, a, a + len - 1);
-            const SwSample& s = r0[un - a];
+        // The voxel of pixel x is sample un - a of its run.
+        const auto take = [&](const SwRun& run, int un) {
+            const SwSample& s = e.samples[size_t(run.data + un - run.start)];
             ++counts->samples;
             const v4f m = lanes(s);
             const int mi = material_index(c, m[0] * (1.0f / 65535.0f),
                                           m[1] * m[1] + m[2] * m[2] + m[3] * m[3]);
             // (A kept voxel's material is visible: the count is for safety and costs no branch.)
-            pending[n] = Pending{m, x, mi};
+            pending[n] = Pending{m, x_pending, mi};
             n += c.visible[size_t(mi)];
         };
-        walk_runs(slice, kb, ke, f.scale, span.first, x_first, x_hi, next, sample);
+        if (f.scale == 1) {
+            // Pixel x of run [a, a + len) takes voxel x - first, the pixels the walk gives
+            // a run being exactly [a, a + len) + first (as for linear's sample1; the general
+            // rounding below can differ from it only where u lies within 1e-9 of a tie
+            // between two voxels). ML 128^3, one thread: composite 1.48 -> 1.37 ms.
+            walk_runs(slice, kb, ke, 1, span.first, x_first, x_hi, next,
+                      [&](const SwRun& run, int x) {
+                          x_pending = x;
+                          take(run, x - span.first);
+                      });
+        } else {
+            walk_runs(slice, kb, ke, f.scale, span.first, x_first, x_hi, next,
+                      [&](const SwRun& run, int x) {
+                          const int a = run.start, len = run.length;
+                          // floor(s + 0.5) for s = x / scale + cu > -1.5, as a truncation
+                          // (no std::floor).
+                          x_pending = x;
+                          take(run, std::clamp(int(x * inv_scale + cu + 1.5) - 1, a, a + len - 1));
+                      });
+        }
     }
     // Two passes, both modes: the walk classifies every sample and keeps the visible ones
     // (without a branch), then those are lit (the gradients normalised four at a time,

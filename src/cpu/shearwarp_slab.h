@@ -92,7 +92,7 @@ inline bool composite_part_lit(const CompositeContext& c, const ViewMaterial& vm
     ViewMaterial m = vm;
     // correct_opacity(alpha, 1, phi) from the tabulated extinction: one exponential.
     // (ext may be infinite: then 1 for every phi > 0.)
-    const float a = -std::expm1(-vm.ext * float(std::min(phi, 1.0)));
+    const float a = fast_segment_alpha(vm.ext * float(std::min(phi, 1.0)));
     const float k = vm.alpha > 0 ? a / vm.alpha : float(phi);
     for (int i = 0; i < 3; ++i) m.e[i] *= k, m.d[i] *= k, m.s[i] *= k;
     m.alpha = a;
