@@ -333,10 +333,27 @@ VVIS_CPU_CLONES __attribute__((flatten)) void composite_band(const CompositeCont
                      yb = std::ceil(f.scale * (base + V - vmn + 1e-9)) + 1;
         const int y_begin = ya > y0 ? (ya < y1 ? int(ya) : y1) : y0;
         const int y_end = yb < y1 - 1 ? (yb >= y0 ? int(yb) + 1 : y0) : y1;
-        for (int y = y_begin; y < y_end; ++y)
+        const SwSlice& slice = c.encoding->slices[size_t(span.w)];
+        const bool linear = c.encoding->linear;
+        const int last_row = c.encoding->nv - 1;
+        for (int y = y_begin; y < y_end; ++y) {
+            // A scanline inside the slice whose row has no runs only widens its coverage:
+            // composite_step's first steps, without the call (the 256^3 sphere: 62 % of
+            // steps, composite 2.2 -> 2.1 ms).
+            const double p = y / double(f.scale) - f.tv + f.sv * span.w;
+            if (p >= -1e-9 && p <= V + 1e-9) {
+                const double v = std::clamp(p, 0.0, V);
+                const int r = std::min(linear ? int(v) : int(v + 0.5), last_row);
+                if (r < slice.first_row || r > slice.last_row) {
+                    int* cv = cover + 4 * size_t(y);
+                    cv[0] = std::min(cv[0], span.x_lo), cv[1] = std::max(cv[1], span.x_hi);
+                    continue;
+                }
+            }
             composite_step(c, y, span, inter + 4 * size_t(y) * size_t(W),
                            next + size_t(y - y0) * size_t(W + 1), cover + 4 * size_t(y),
                            &opaque[y - y0], pending, ndl, counts);
+        }
     }
 }
 

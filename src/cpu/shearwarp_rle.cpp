@@ -399,8 +399,18 @@ VVIS_CPU_CLONES __attribute__((flatten)) void plan_slices(const ShearWarpEncodin
             slices[g].sample_count = samples;
         }
     }
-    for (int g = 0; g < count; ++g)  // at their exact size
-        slices[g].runs.assign(planes[g].runs.begin(), planes[g].runs.end());
+    for (int g = 0; g < count; ++g) {  // at their exact size
+        SwSlice& slice = slices[g];
+        slice.runs.assign(planes[g].runs.begin(), planes[g].runs.end());
+        slice.first_row = 0, slice.last_row = -1;
+        int v = 0;
+        while (v < rows && slice.row_begin[size_t(v)] == slice.row_begin[size_t(v) + 1]) ++v;
+        if (v == rows) continue;
+        slice.first_row = v;
+        v = rows - 1;
+        while (slice.row_begin[size_t(v)] == slice.row_begin[size_t(v) + 1]) --v;
+        slice.last_row = v;
+    }
 }
 
 // Pass 2 of slices [w0, w1), side by side row by row as in plan_slices: their samples into

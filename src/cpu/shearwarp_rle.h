@@ -41,6 +41,9 @@ struct SwSlice {
     std::vector<int32_t> row_begin;  // runs of row r: runs[row_begin[r] .. row_begin[r+1])
     std::vector<SwRun> runs;
     int64_t sample_count = 0;  // samples of this slice's runs
+    // The rows that have runs lie in [first_row, last_row] (none: first_row > last_row), so
+    // that the composite passes the rows above and below a compact object without a look.
+    int32_t first_row = 0, last_row = -1;
 };
 
 // Relevance of the material-table cells as a summed-area table over (density bin x
