@@ -53,10 +53,11 @@ TEST(ClassifyOptics, FastSegmentAlphaMatchesExpm1) {
         const double rel = std::fabs(double(fast_segment_alpha(x)) - exact) / exact;
         if (rel > worst) worst = rel, worst_x = x;
     }
-    EXPECT_LT(worst, 1.2e-7) << "at x = " << worst_x;  // 2 float ulps
+    // The exact value rounded to float is within 2^-24 = 5.96e-8 of it.
+    EXPECT_LT(worst, 6.5e-8) << "at x = " << worst_x;
     for (float x : {0.5f, std::nextafter(0.5f, 0.0f), 1e-30f, 0.0f, 88.0f, 699.0f, 1e30f})
         EXPECT_NEAR(fast_segment_alpha(x), -std::expm1(-double(x)),
-                    1.2e-7 * -std::expm1(-double(x)))
+                    6.5e-8 * -std::expm1(-double(x)))
             << x;
     EXPECT_EQ(fast_segment_alpha(INFINITY), 1.0f);
     EXPECT_TRUE(std::isnan(fast_segment_alpha(NAN)));

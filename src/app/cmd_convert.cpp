@@ -34,8 +34,7 @@ void add_convert_command(CLI::App& app) {
         // The formats with a place for uint16's bits stored (12-bit CT): the others read back
         // as 16 bits, so the densities would change.
         const bool keeps_bits = out_format == "dat" || out_format == "fld" || out_format == "nrrd";
-        if (*gzip && out_format != "nrrd")
-            throw InputError(*out, "--gzip", "applies to NRRD output (.nrrd, .nhdr) only");
+        check_gzip_output(*out, *gzip);
         const auto t0 = std::chrono::steady_clock::now();
         Volume v = read_volume(*files, to_read_options(*input));
         for (const VolumeNote& n : v.notes)
@@ -62,18 +61,14 @@ void add_convert_command(CLI::App& app) {
                          "as 16 bits, its densities over 0..65535 instead of 0..%u (.nrrd, "
                          ".nhdr, .dat and .fld keep them)\n",
                          out->c_str(), v.bits_stored(), (1u << v.bits_stored()) - 1);
-        const auto t1 = std::chrono::steady_clock::now();
-        WriteOptions w;
-        w.gzip = *gzip;
-        write_volume(v, *out, w);
-        const auto t2 = std::chrono::steady_clock::now();
-        const auto ms = [](auto a, auto b) {
-            return std::chrono::duration<double, std::milli>(b - a).count();
-        };
+        const double read_ms =
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                .count();
+        const double wrote_ms = write_volume_timed(v, *out, *gzip);
         std::printf("%s: %lld x %lld x %lld %s -> %s (read %.0f ms, wrote %.0f ms)\n",
                     v.source.c_str(), (long long)v.dims().x, (long long)v.dims().y,
-                    (long long)v.dims().z, voxel_type_name(v.type()), out->c_str(), ms(t0, t1),
-                    ms(t1, t2));
+                    (long long)v.dims().z, voxel_type_name(v.type()), out->c_str(), read_ms,
+                    wrote_ms);
     });
 }
 

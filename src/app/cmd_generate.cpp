@@ -48,22 +48,17 @@ void add_generate_command(CLI::App& app) {
                         list += (list.empty() ? "" : ", ") + e;
             throw InputError(*out, "format", "cannot write this file type; writable: " + list);
         }
-        if (*gzip && !(format && format->name == "nrrd"))
-            throw InputError(*out, "--gzip", "applies to NRRD output (.nrrd, .nhdr) only");
+        check_gzip_output(*out, *gzip);
         const uint64_t bytes = uint64_t(*n) * uint64_t(*n) * uint64_t(*n) * voxel_bytes(t);
         io::check_memory(bytes, "command line", "N");
         const auto t0 = std::chrono::steady_clock::now();
         const Volume v = *kind == "ml" ? make_marschner_lobb(*n, t) : make_test_sphere(*n, t);
-        const auto t1 = std::chrono::steady_clock::now();
-        WriteOptions w;
-        w.gzip = *gzip;
-        write_volume(v, *out, w);
-        const auto t2 = std::chrono::steady_clock::now();
-        const auto ms = [](auto a, auto b) {
-            return std::chrono::duration<double, std::milli>(b - a).count();
-        };
+        const double made_ms =
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                .count();
+        const double wrote_ms = write_volume_timed(v, *out, *gzip);
         std::printf("%s %lld^3 %s -> %s (made %.0f ms, wrote %.0f ms)\n", kind->c_str(),
-                    (long long)*n, voxel_type_name(t), out->c_str(), ms(t0, t1), ms(t1, t2));
+                    (long long)*n, voxel_type_name(t), out->c_str(), made_ms, wrote_ms);
     });
 }
 

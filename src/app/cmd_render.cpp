@@ -103,16 +103,21 @@ void write_stats(const std::string& path, const RenderOptions& o, double setup_m
                  const std::string& gl, const std::vector<std::pair<double, RenderStats>>& frames) {
     std::string j = "{\n  \"renderer\": \"" + o.renderer + "\",\n";
     if (!gl.empty()) j += "  \"gl\": \"" + json_escape(gl) + "\",\n";
-    char buf[512];
+    // Each line is formatted whole into buf (a cut line would be invalid JSON).
+    char buf[2048];
+    const auto add = [&](int length) {
+        VVIS_CHECK(length >= 0 && size_t(length) < sizeof buf);
+        j += buf;
+    };
     int width = 0, height = 0;
     parse_image_size(o.size, "--size", &width, &height);  // validated before rendering
-    std::snprintf(buf, sizeof buf,
-                  "  \"setup_ms\": %.3f,\n  \"width\": %d,\n  \"height\": %d,\n  \"frames\": [\n",
-                  setup_ms, width, height);
-    j += buf;
+    add(std::snprintf(
+        buf, sizeof buf,
+        "  \"setup_ms\": %.3f,\n  \"width\": %d,\n  \"height\": %d,\n  \"frames\": [\n", setup_ms,
+        width, height));
     for (size_t i = 0; i < frames.size(); ++i) {
         const RenderStats& s = frames[i].second;
-        std::snprintf(
+        add(std::snprintf(
             buf, sizeof buf,
             "    {\"azimuth\": %.6g, \"ms\": %.3f, \"setup_ms\": %.3f, \"classify_ms\": %.3f, "
             "\"rays_ms\": %.3f, \"readback_ms\": %.3f, \"rays\": %lld, \"samples\": %lld, "
@@ -121,8 +126,7 @@ void write_stats(const std::string& path, const RenderOptions& o, double setup_m
             frames[i].first, s.total_ms, s.setup_ms, s.classify_ms, s.render_ms, s.readback_ms,
             (long long)s.rays, (long long)s.samples, (long long)s.bricks_skipped,
             (long long)s.rays_terminated, s.threads, (long long)s.texture_bytes,
-            (long long)s.texture_bytes_built, i + 1 < frames.size() ? "," : "");
-        j += buf;
+            (long long)s.texture_bytes_built, i + 1 < frames.size() ? "," : ""));
     }
     j += "  ]\n}\n";
     io::write_file_atomic(path,

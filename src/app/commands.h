@@ -36,6 +36,11 @@ Spacing parse_spacing(const std::string& text, const std::string& field);
 
 std::string human_bytes(double bytes);
 
+// An InputError naming --gzip unless out is NRRD (said before any volume is read or made).
+void check_gzip_output(const std::string& out, bool gzip);
+// Writes a volume in the format of out's extension and returns the milliseconds it took.
+double write_volume_timed(const Volume& v, const std::string& out, bool gzip);
+
 // An InputError naming an output and its option when it is one of the inputs (by name, or as
 // the same file under another name: "./a.nrrd", a link; io::FileKey) or another output:
 // writing it would replace a file the command read or just wrote. Empty paths are skipped.

@@ -1,3 +1,4 @@
+#include <chrono>
 #include <cstdio>
 #include <map>
 
@@ -84,6 +85,20 @@ void check_outputs(const std::vector<std::string>& inputs, const std::vector<Out
                 o.path, o.field,
                 "is also where " + it->second->field + " goes; give each output its own file");
     }
+}
+
+void check_gzip_output(const std::string& out, bool gzip) {
+    const FormatInfo* format = format_for_path(out);
+    if (gzip && !(format && format->name == "nrrd"))
+        throw InputError(out, "--gzip", "applies to NRRD output (.nrrd, .nhdr) only");
+}
+
+double write_volume_timed(const Volume& v, const std::string& out, bool gzip) {
+    const auto t0 = std::chrono::steady_clock::now();
+    WriteOptions w;
+    w.gzip = gzip;
+    write_volume(v, out, w);
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
 std::string human_bytes(double bytes) {

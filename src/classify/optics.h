@@ -31,8 +31,9 @@ inline double correct_opacity(double alpha, double base_delta, double delta) {
     return -std::expm1(std::log1p(-alpha) * (delta / base_delta));
 }
 
-// segment_alpha in float for hot loops (shear-warp's partial slabs): 1 - exp(-x) for x >= 0,
-// 1 for x = inf, NaN for NaN, within 1e-7 relative of -expm1(-x) (tests/test_classify_model),
+// segment_alpha in float for hot loops (shear-warp's partial slabs): 1 - exp(-x) for x >= 0
+// only (negative x is outside its contract), 1 for x = inf, NaN for NaN; within float rounding
+// of -expm1(-x) (6.0e-8 relative at worst; tests/test_classify_model),
 // inline and without a library call (libm's expm1f was 6 % of a Marschner-Lobb frame).
 // Below 1/2 the series x (1 - x/2 (1 - x/3 (...))) to x^10; above, exp(-x) = 2^-k exp(-r)
 // with r = x - k ln 2 in [-ln 2 / 2, ln 2 / 2] and exp's series to r^9 (error < 1e-10).

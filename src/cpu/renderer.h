@@ -97,8 +97,9 @@ struct RenderStats {
     double classify_ms = 0;  // classification tables built for this frame (pre-integration)
     double render_ms = 0;    // rays
     double total_ms = 0;
-    // GL: the part of render_ms spent reading the framebuffer back (after a glFinish, so
-    // the drawing itself is render_ms - readback_ms); 0 on the CPU.
+    // GL: the part of render_ms spent reading the framebuffer back, after a glFinish (for
+    // the GL renderers the drawing is render_ms - readback_ms; for a CPU renderer through GL
+    // render_ms also holds its CPU render and the upload); 0 on the CPU.
     double readback_ms = 0;
     int64_t rays = 0;
     int64_t samples = 0;

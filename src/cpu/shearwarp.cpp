@@ -159,7 +159,8 @@ void composite_step(const CompositeContext& c, int y, const SliceSpan& span, flo
     if (x_first > xb1) return;
     // The first sample this walk takes is most often a cache miss (a new slice each step);
     // the row kPrefetchRows further on is the one scanline y + kPrefetchRows reads in this
-    // slice a few steps later (at scale 1), and its walk mostly starts near this one's:
+    // slice two scanlines later in the same step (at scale 1; at scale s, scanline
+    // y + kPrefetchRows s), and its walk mostly starts near this one's:
     // prefetching the samples of its run at this walk's first column took the 256^3
     // sphere's frame (linear, one thread, 8 views) from 3.20-3.35 to 2.79-2.90 ms and left
     // Marschner-Lobb's unchanged. Prefetching every sample of the band's rows a slice ahead
@@ -178,8 +179,7 @@ void composite_step(const CompositeContext& c, int y, const SliceSpan& span, flo
         }
     }
     cover[2] = std::min(cover[2], x_first), cover[3] = std::max(cover[3], xb1);
-    int n = 0;          // visible samples in pending
-    int x_pending = 0;  // nearest: the pixel of the sample being taken
+    int n = 0;  // visible samples in pending
     if (e.linear) {
         const int v0 = r;
         const float fv = v0 == e.nv - 1 ? 0.0f : float(v - v0);
@@ -248,14 +248,14 @@ void composite_step(const CompositeContext& c, int y, const SliceSpan& span, flo
         }
     } else {
         // The voxel of pixel x is sample un - a of its run.
-        const auto take = [&](const SwRun& run, int un) {
+        const auto take = [&](const SwRun& run, int un, int x) {
             const SwSample& s = e.samples[size_t(run.data + un - run.start)];
             ++counts->samples;
             const v4f m = lanes(s);
             const int mi = material_index(c, m[0] * (1.0f / 65535.0f),
                                           m[1] * m[1] + m[2] * m[2] + m[3] * m[3]);
             // (A kept voxel's material is visible: the count is for safety and costs no branch.)
-            pending[n] = Pending{m, x_pending, mi};
+            pending[n] = Pending{m, x, mi};
             n += c.visible[size_t(mi)];
         };
         if (f.scale == 1) {
@@ -264,18 +264,15 @@ void composite_step(const CompositeContext& c, int y, const SliceSpan& span, flo
             // rounding below can differ from it only where u lies within 1e-9 of a tie
             // between two voxels). ML 128^3, one thread: composite 1.48 -> 1.37 ms.
             walk_runs(slice, kb, ke, 1, span.first, x_first, x_hi, next,
-                      [&](const SwRun& run, int x) {
-                          x_pending = x;
-                          take(run, x - span.first);
-                      });
+                      [&](const SwRun& run, int x) { take(run, x - span.first, x); });
         } else {
             walk_runs(slice, kb, ke, f.scale, span.first, x_first, x_hi, next,
                       [&](const SwRun& run, int x) {
                           const int a = run.start, len = run.length;
                           // floor(s + 0.5) for s = x / scale + cu > -1.5, as a truncation
                           // (no std::floor).
-                          x_pending = x;
-                          take(run, std::clamp(int(x * inv_scale + cu + 1.5) - 1, a, a + len - 1));
+                          take(run, std::clamp(int(x * inv_scale + cu + 1.5) - 1, a, a + len - 1),
+                               x);
                       });
         }
     }
@@ -340,7 +337,7 @@ VVIS_CPU_CLONES __attribute__((flatten)) void composite_band(const CompositeCont
             // A scanline inside the slice whose row has no runs only widens its coverage:
             // composite_step's first steps, without the call (the 256^3 sphere: 62 % of
             // steps, composite 2.2 -> 2.1 ms).
-            const double p = y / double(f.scale) - f.tv + f.sv * span.w;
+            const double p = y * (1.0 / f.scale) - f.tv + f.sv * span.w;  // as composite_step
             if (p >= -1e-9 && p <= V + 1e-9) {
                 const double v = std::clamp(p, 0.0, V);
                 const int r = std::min(linear ? int(v) : int(v + 0.5), last_row);

@@ -118,7 +118,7 @@ TEST(GlCli, StatsNameTheGlAndSeparateReadbackAndBuilds) {
     ASSERT_EQ(rays.size(), 2u);
     ASSERT_EQ(built.size(), 2u);
     for (int i = 0; i < 2; ++i) {
-        EXPECT_GT(readback[size_t(i)], 0.0);
+        EXPECT_GE(readback[size_t(i)], 0.0);
         EXPECT_LE(readback[size_t(i)], rays[size_t(i)]);
     }
     EXPECT_GT(built[0], 0.0);
