@@ -39,15 +39,7 @@ void add_generate_command(CLI::App& app) {
         if (!parse_voxel_type(*type, &t))
             throw InputError("command line", "--type",
                              "must be uint8, uint16, int16 or float32, got '" + *type + "'");
-        const FormatInfo* format = format_for_path(*out);
-        if (!format || !format->writable) {  // said before the volume is made
-            std::string list;
-            for (const FormatInfo& f : volume_formats())
-                if (f.writable)
-                    for (const std::string& e : f.extensions)
-                        list += (list.empty() ? "" : ", ") + e;
-            throw InputError(*out, "format", "cannot write this file type; writable: " + list);
-        }
+        writable_format_for_path(*out);  // said before the volume is made
         check_gzip_output(*out, *gzip);
         const uint64_t bytes = uint64_t(*n) * uint64_t(*n) * uint64_t(*n) * voxel_bytes(t);
         io::check_memory(bytes, "command line", "N");

@@ -55,6 +55,14 @@ static std::string format_list(bool writable) {
     return s;
 }
 
+const FormatInfo& writable_format_for_path(const std::string& path) {
+    const FormatInfo* format = format_for_path(path);
+    if (!format || !format->writable)
+        throw InputError(path, "format",
+                         "cannot write this file type; writable formats are " + format_list(true));
+    return *format;
+}
+
 static bool has_glob_chars(const std::string& s) {
     return s.find_first_of("*?[") != std::string::npos;
 }
@@ -148,11 +156,7 @@ Volume read_volume(const std::vector<std::string>& paths_in, const ReadOptions& 
 }
 
 void write_volume(const Volume& vol, const std::string& path, const WriteOptions& options) {
-    const FormatInfo* format = format_for_path(path);
-    if (!format || !format->writable)
-        throw InputError(path, "format",
-                         "cannot write this file type; writable formats are " + format_list(true));
-    const std::string& name = format->name;
+    const std::string& name = writable_format_for_path(path).name;
     // Never onto a file the volume was read from (the writers check their data files too).
     io::check_not_an_input(path, "output", vol.files);
     if (name == "dat")

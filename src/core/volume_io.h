@@ -35,6 +35,9 @@ struct FormatInfo {
 const std::vector<FormatInfo>& volume_formats();
 // The format a file name selects by extension, or nullptr.
 const FormatInfo* format_for_path(const std::string& path);
+// The writable format path selects; an InputError listing the writable extensions if none
+// (write_volume's own check, for commands that want it before making a volume).
+const FormatInfo& writable_format_for_path(const std::string& path);
 
 // Reads one volume. Several paths, a glob pattern, or a .tif/.tiff path are a TIFF series.
 Volume read_volume(const std::string& path, const ReadOptions& options = {});

@@ -73,6 +73,16 @@ using namespace sw_composite;
 constexpr int kBand = 16;         // intermediate scanlines composited together
 constexpr int kPrefetchRows = 2;  // composite_step's prefetch distance, in slice rows
 
+// v of intermediate scanline y in slice w, and the row of the slice that v in [0, nv - 1]
+// samples (linear: the cell row; nearest: the voxel row): composite_step's and the band
+// loop's, one definition.
+inline double scanline_v(const Factor& f, int y, int w) {
+    return y * (1.0 / f.scale) - f.tv + f.sv * w;
+}
+inline int slice_row(const ShearWarpEncoding& e, double v) {
+    return std::min(e.linear ? int(v) : int(v + 0.5), e.nv - 1);
+}
+
 // composite_step: one slice (in front-to-back order) of intermediate scanline y.
 // cover[0..1]: the pixels of the scanline whose rays meet the volume (an interval: the
 // footprint of the sheared box is convex; pixels composited into count as well),
@@ -89,8 +99,8 @@ void composite_step(const CompositeContext& c, int y, const SliceSpan& span, flo
     const double eps = 1e-9;
     const int w = span.w;
     const double U = e.nu - 1, V = e.nv - 1;
-    const double p = y * inv_scale - f.tv + f.sv * w;  // v of the scanline in this slice
-    const double dv = f.increasing ? f.sv : -f.sv;     // along the slab to the next slice
+    const double p = scanline_v(f, y, w);           // v of the scanline in this slice
+    const double dv = f.increasing ? f.sv : -f.sv;  // along the slab to the next slice
     const double cu = span.cu;
     const SwSlice& slice = e.slices[size_t(w)];
     // Outside the slice, the scanline's rays may still meet the box within the sample's
@@ -124,7 +134,7 @@ void composite_step(const CompositeContext& c, int y, const SliceSpan& span, flo
     // The row of the slice the scanline samples (linear: the cell row; nearest: the voxel
     // row), and its runs. A row without runs (most of them, for a compact object) costs no
     // walk of the pixel links.
-    const int r = std::min(e.linear ? int(v) : int(v + 0.5), e.nv - 1);  // v >= 0
+    const int r = slice_row(e, v);  // v >= 0
     const int kb = slice.row_begin[size_t(r)], ke = slice.row_begin[size_t(r) + 1];
     if (kb == ke) return;
     // The pixels left and right of the slice whose rays meet the box within their slab
@@ -331,16 +341,13 @@ VVIS_CPU_CLONES __attribute__((flatten)) void composite_band(const CompositeCont
         const int y_begin = ya > y0 ? (ya < y1 ? int(ya) : y1) : y0;
         const int y_end = yb < y1 - 1 ? (yb >= y0 ? int(yb) + 1 : y0) : y1;
         const SwSlice& slice = c.encoding->slices[size_t(span.w)];
-        const bool linear = c.encoding->linear;
-        const int last_row = c.encoding->nv - 1;
         for (int y = y_begin; y < y_end; ++y) {
             // A scanline inside the slice whose row has no runs only widens its coverage:
             // composite_step's first steps, without the call (the 256^3 sphere: 62 % of
             // steps, composite 2.2 -> 2.1 ms).
-            const double p = y * (1.0 / f.scale) - f.tv + f.sv * span.w;  // as composite_step
+            const double p = scanline_v(f, y, span.w);
             if (p >= -1e-9 && p <= V + 1e-9) {
-                const double v = std::clamp(p, 0.0, V);
-                const int r = std::min(linear ? int(v) : int(v + 0.5), last_row);
+                const int r = slice_row(*c.encoding, std::clamp(p, 0.0, V));
                 if (r < slice.first_row || r > slice.last_row) {
                     int* cv = cover + 4 * size_t(y);
                     cv[0] = std::min(cv[0], span.x_lo), cv[1] = std::max(cv[1], span.x_hi);
