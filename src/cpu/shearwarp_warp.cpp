@@ -25,6 +25,9 @@ constexpr double kTapMargin = 1e-6;
 
 // An RGBA pixel as one SSE vector (GCC/Clang vector extensions).
 typedef float v4f __attribute__((vector_size(16)));
+// The two taps of one intermediate row that a pixel reads, side by side (AVX: one register).
+typedef float v8f __attribute__((vector_size(32)));
+typedef int32_t v8i __attribute__((vector_size(32)));
 typedef int32_t v4i __attribute__((vector_size(16)));
 typedef double v4d __attribute__((vector_size(32)));
 typedef int64_t v4l __attribute__((vector_size(32)));
@@ -32,6 +35,19 @@ inline v4f load(const float* p) {
     v4f v;
     std::memcpy(&v, p, sizeof v);
     return v;
+}
+// A bilinear pixel from the taps of its cell: row y0 from p0 (x0 and x0 + 1 side by side:
+// one AVX register), row y0 + 1 from p1, weighted by w0 = (w00 w00 w00 w00 w10 w10 w10 w10)
+// and w1 = (w01 .. w11 ..). Summed as (t00 w00 + t01 w01) + (t10 w10 + t11 w11): the same
+// operations in the one-pixel path and the four-pixel path, so the image does not depend on
+// which ran. (The AVX vectors go by reference: by value they would change the ABI of a
+// call between code built with and without AVX, -Wpsabi; all of it is inlined anyway.)
+inline v4f bilinear(const float* p0, const float* p1, const v8f& w0, const v8f& w1) {
+    v8f t0, t1;
+    std::memcpy(&t0, p0, sizeof t0);
+    std::memcpy(&t1, p1, sizeof t1);
+    const v8f s = t0 * w0 + t1 * w1;
+    return __builtin_shufflevector(s, s, 0, 1, 2, 3) + __builtin_shufflevector(s, s, 4, 5, 6, 7);
 }
 
 }  // namespace
@@ -247,9 +263,11 @@ VVIS_CPU_CLONES __attribute__((flatten)) void warp_rows(const WarpRows& a, int r
             const float fx = std::max(float(x - x0), 0.0f), fy = std::max(float(y - y0), 0.0f);
             if (y0 >= 0 && y0 + 1 < H && x0 >= lo[y0] && x0 <= hi[y0]) {
                 const float* p0 = in + 4 * (size_t(y0) * size_t(W) + size_t(x0));
-                const float* p1 = p0 + 4 * size_t(W);
-                const v4f r = load(p0) * ((1 - fx) * (1 - fy)) + load(p0 + 4) * (fx * (1 - fy)) +
-                              load(p1) * ((1 - fx) * fy) + load(p1 + 4) * (fx * fy);
+                const float w00 = (1 - fx) * (1 - fy), w10 = fx * (1 - fy),
+                            w01 = (1 - fx) * fy, w11 = fx * fy;
+                const v8f row0 = {w00, w00, w00, w00, w10, w10, w10, w10};
+                const v8f row1 = {w01, w01, w01, w01, w11, w11, w11, w11};
+                const v4f r = bilinear(p0, p0 + 4 * size_t(W), row0, row1);
                 std::memcpy(o, &r, sizeof r);
                 return;
             }
@@ -298,11 +316,14 @@ VVIS_CPU_CLONES __attribute__((flatten)) void warp_rows(const WarpRows& a, int r
             fy = fy < zero ? zero : fy;
             const v4f w00 = (1 - fx) * (1 - fy), w10 = fx * (1 - fy), w01 = (1 - fx) * fy,
                       w11 = fx * fy;
+            // Pixel k's weights: lanes k and 4 + k of these, spread over the halves.
+            const v8f row0 = __builtin_shufflevector(w00, w10, 0, 1, 2, 3, 4, 5, 6, 7);
+            const v8f row1 = __builtin_shufflevector(w01, w11, 0, 1, 2, 3, 4, 5, 6, 7);
             for (int k = 0; k < 4; ++k) {
+                const v8i spread = {k, k, k, k, k + 4, k + 4, k + 4, k + 4};
                 const float* p0 = in + 4 * ptrdiff_t(idx[k]);
-                const float* p1 = p0 + 4 * size_t(W);
-                const v4f r = load(p0) * w00[k] + load(p0 + 4) * w10[k] + load(p1) * w01[k] +
-                              load(p1 + 4) * w11[k];
+                const v8f w0 = __builtin_shuffle(row0, spread), w1 = __builtin_shuffle(row1, spread);
+                const v4f r = bilinear(p0, p0 + 4 * size_t(W), w0, w1);
                 std::memcpy(out + 4 * size_t(px + k), &r, sizeof r);
             }
         }
