@@ -297,6 +297,8 @@ TEST(ShearWarp, EncodingsAreCachedUntilTheClassificationChanges) {
 // encoding is the same bit for bit, for a 1D TF and one whose boxes bound the gradient
 // length (so pass 1 bins gradients too), on every axis in both modes.
 void voxel_field_encodings_agree(const Volume& v);
+void nearest_encoding_stores_materials(const Scene& scene, const SwVoxels& field,
+                                       const ShearWarpEncoding& e);
 
 TEST(ShearWarp, VoxelFieldGivesTheSameEncodings) {
     // A cube, an uneven 16-bit box (the field's x-major copy, which axis 0 is planned from,
@@ -358,9 +360,45 @@ void voxel_field_encodings_agree(const Volume& v) {
                         EXPECT_EQ(sa.runs[k].data, sb.runs[k].data);
                     }
                 }
+                if (!linear) nearest_encoding_stores_materials(scene, field, b);
             }
         }
     }
+}
+
+// A nearest encoding's samples carry their voxel's material-table cell (in place of the
+// density): the cell classify gives the voxel's quantised density and gradient, and one the
+// TF makes visible.
+void nearest_encoding_stores_materials(const Scene& scene, const SwVoxels& field,
+                                       const ShearWarpEncoding& e) {
+    ASSERT_TRUE(e.stored_materials);
+    const MaterialTable& table = scene.classification->materials();
+    const Dims d = scene.volume->dims();
+    const int64_t stride[3] = {1, d.x, d.x * d.y};
+    int64_t wrong = 0, invisible = 0, checked = 0;
+    for (int w = 0; w < e.nw; ++w) {
+        const SwSlice& slice = e.slices[size_t(w)];
+        for (int v = 0; v < e.nv; ++v) {
+            for (int k = slice.row_begin[size_t(v)]; k < slice.row_begin[size_t(v) + 1]; ++k) {
+                const SwRun& run = slice.runs[size_t(k)];
+                for (int u = run.start; u < run.start + run.length; ++u) {
+                    const SwSample& q = field.samples[size_t(
+                        w * stride[e.axis] + v * stride[e.axis_v] + u * stride[e.axis_u])];
+                    const float gx = q.g[0], gy = q.g[1], gz = q.g[2];
+                    const float length = std::sqrt(gx * gx + gy * gy + gz * gz) / 32767.0f;
+                    const int db = table.density_bin(float(q.density) / 65535.0f);
+                    const int gb = table.gradient_bins() > 1 ? table.gradient_bin(length) : 0;
+                    const int cell = e.samples[size_t(run.data + u - run.start)].density;
+                    wrong += cell != gb * table.density_bins() + db;
+                    invisible += table.at_bins(db, gb).transparent();
+                    ++checked;
+                }
+            }
+        }
+    }
+    EXPECT_GT(checked, 0);
+    EXPECT_EQ(wrong, 0);
+    EXPECT_EQ(invisible, 0);
 }
 
 // The voxel field is made once per volume and gradients: a new TF on the same gradients

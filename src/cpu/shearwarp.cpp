@@ -257,13 +257,16 @@ void composite_step(const CompositeContext& c, int y, const SliceSpan& span, flo
             walk_runs(slice, kb, ke, f.scale, span.first, x_first, x_hi, next, sample);
         }
     } else {
-        // The voxel of pixel x is sample un - a of its run.
+        // The voxel of pixel x is sample un - a of its run; its material as the encoding
+        // stored it where it did (ML 128^3, one thread: composite 1.36-1.38 -> 1.31 ms).
+        const bool stored = e.stored_materials;
         const auto take = [&](const SwRun& run, int un, int x) {
             const SwSample& s = e.samples[size_t(run.data + un - run.start)];
             ++counts->samples;
             const v4f m = lanes(s);
-            const int mi = material_index(c, m[0] * (1.0f / 65535.0f),
-                                          m[1] * m[1] + m[2] * m[2] + m[3] * m[3]);
+            const int mi = stored ? int(s.density)
+                                  : material_index(c, m[0] * (1.0f / 65535.0f),
+                                                   m[1] * m[1] + m[2] * m[2] + m[3] * m[3]);
             // (A kept voxel's material is visible: the count is for safety and costs no branch.)
             pending[n] = Pending{m, x, mi};
             n += c.visible[size_t(mi)];

@@ -535,6 +535,20 @@ ShearWarpEncoding build_shearwarp_encoding(const Scene& scene, int axis, bool li
                                               std::min(gi * group + group, e.nw));
                           });
     });
+    // Nearest: the stored voxels' materials, classified as the composite would.
+    if (!linear && size_t(table.density_bins()) * size_t(table.gradient_bins()) <= 65536) {
+        e.stored_materials = true;
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, e.samples.size(), 4096),
+                          [&](const tbb::blocked_range<size_t>& r) {
+                              for (size_t i = r.begin(); i != r.end(); ++i) {
+                                  SwSample& t = e.samples[i];
+                                  const float gx = t.g[0], gy = t.g[1], gz = t.g[2];
+                                  t.density = uint16_t(sw_material_index(
+                                      table, by_gradient, float(t.density) * (1.0f / 65535.0f),
+                                      gx * gx + gy * gy + gz * gz));
+                              }
+                          });
+    }
     e.encoded = encoded;
     e.build_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

@@ -19,18 +19,31 @@
 // spacing >= min_opacity.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
+#include "classify/material_table.h"
 #include "core/memory.h"
 #include "cpu/renderer.h"
 
 namespace vvis {
 
 struct SwSample {
-    uint16_t density;  // round(density * 65535)
+    uint16_t density;  // round(density * 65535) (ShearWarpEncoding::stored_materials: the material)
     int16_t g[3];      // world gradient / max gradient length * 32767
 };
+
+// The material-table cell (gradient bin * density bins + density bin) of a sample with
+// density in [0, 1] and gg its squared quantised gradient (g / max * 32767 per component),
+// as the composite classifies it: one definition for the composite and for the nearest
+// encodings' stored materials, so both give the same cell bit for bit.
+inline int sw_material_index(const MaterialTable& table, bool by_gradient, float density,
+                             float gg) {
+    const int db = table.density_bin(density);
+    const int gb = by_gradient ? table.gradient_bin(std::sqrt(gg) * (1.0f / 32767.0f)) : 0;
+    return gb * table.density_bins() + db;
+}
 
 struct SwRun {
     int32_t start = 0, length = 0;
@@ -77,6 +90,12 @@ struct ShearWarpEncoding {
     // vectors per slice, a build spent most of its time in page faults (4 KiB pages here
     // cost ~3 ms per MiB to touch), and compositing walked 4 KiB pages through the TLB.
     LargeVector<SwSample> samples;
+    // Nearest, where the material table has at most 65536 cells: each sample's density
+    // field holds its material-table cell instead (sw_material_index of its density and
+    // gradient), so that the composite does not classify a voxel again in every frame and
+    // reads nothing besides the sample (a second array cost the 256^3 sphere a cache miss
+    // per walk). Never for linear, whose samples are interpolated.
+    bool stored_materials = false;
     int64_t encoded = 0;  // cells or voxels in runs
     double build_ms = 0;
     size_t byte_count() const;

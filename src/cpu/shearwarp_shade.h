@@ -125,9 +125,7 @@ inline int next_open(int* next, int x) {
 // The per-view material of a sample: density in [0, 1], gg the squared quantised gradient
 // (g / max * 32767).
 inline int material_index(const CompositeContext& c, float density, float gg) {
-    const int db = c.table->density_bin(density);
-    const int gb = c.by_gradient ? c.table->gradient_bin(std::sqrt(gg) * (1.0f / 32767.0f)) : 0;
-    return gb * c.table->density_bins() + db;
+    return sw_material_index(*c.table, c.by_gradient, density, gg);
 }
 
 // |n.l| of a sample's quantised gradient g (n = -g / |g|: the sign does not matter, the
