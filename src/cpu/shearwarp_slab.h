@@ -140,10 +140,9 @@ inline void composite_at(const CompositeContext& c, const SwSlice& slice, int x,
         return;
     ++counts->samples;
     const v4f g = e.gradients ? m : v4f{0, 0, 0, 0};
-    const int mi =
-        e.stored_materials
-            ? int(m[0])
-            : material_index(c, m[0] * (1.0f / 65535.0f), g[1] * g[1] + g[2] * g[2] + g[3] * g[3]);
+    const int mi = e.stored_materials ? int(m[0])
+                                      : material_index(c, m[0] * (1.0f / 65535.0f),
+                                                       g[1] * g[1] + g[2] * g[2] + g[3] * g[3]);
     if (!c.visible[size_t(mi)]) return;
     cover[2] = std::min(cover[2], x), cover[3] = std::max(cover[3], x);
     if (shade_composite_part(c, c.materials[size_t(mi)], phi, g[1], g[2], g[3],

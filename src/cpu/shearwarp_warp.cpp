@@ -263,8 +263,8 @@ VVIS_CPU_CLONES __attribute__((flatten)) void warp_rows(const WarpRows& a, int r
             const float fx = std::max(float(x - x0), 0.0f), fy = std::max(float(y - y0), 0.0f);
             if (y0 >= 0 && y0 + 1 < H && x0 >= lo[y0] && x0 <= hi[y0]) {
                 const float* p0 = in + 4 * (size_t(y0) * size_t(W) + size_t(x0));
-                const float w00 = (1 - fx) * (1 - fy), w10 = fx * (1 - fy),
-                            w01 = (1 - fx) * fy, w11 = fx * fy;
+                const float w00 = (1 - fx) * (1 - fy), w10 = fx * (1 - fy), w01 = (1 - fx) * fy,
+                            w11 = fx * fy;
                 const v8f row0 = {w00, w00, w00, w00, w10, w10, w10, w10};
                 const v8f row1 = {w01, w01, w01, w01, w11, w11, w11, w11};
                 const v4f r = bilinear(p0, p0 + 4 * size_t(W), row0, row1);
@@ -322,7 +322,8 @@ VVIS_CPU_CLONES __attribute__((flatten)) void warp_rows(const WarpRows& a, int r
             for (int k = 0; k < 4; ++k) {
                 const v8i spread = {k, k, k, k, k + 4, k + 4, k + 4, k + 4};
                 const float* p0 = in + 4 * ptrdiff_t(idx[k]);
-                const v8f w0 = __builtin_shuffle(row0, spread), w1 = __builtin_shuffle(row1, spread);
+                const v8f w0 = __builtin_shuffle(row0, spread),
+                          w1 = __builtin_shuffle(row1, spread);
                 const v4f r = bilinear(p0, p0 + 4 * size_t(W), w0, w1);
                 std::memcpy(out + 4 * size_t(px + k), &r, sizeof r);
             }
