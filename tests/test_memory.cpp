@@ -2,7 +2,10 @@
 // shear-warp encodings, a renderer's image each frame) and its bounds.
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <cstring>
+#include <utility>
+#include <vector>
 
 #include "core/memory.h"
 
@@ -81,6 +84,45 @@ TEST(Memory, LargeVectorsReuseAndStayUsable) {
         ASSERT_EQ(v.back(), 7u);
     }
     release_cached_blocks();
+}
+
+// ChunkArena: every request 16-byte aligned and apart from the others (patterns written into
+// each survive all later requests), a request over half a chunk included.
+TEST(Memory, ArenaRequestsAreAlignedAndApart) {
+    ChunkArena arena;
+    std::vector<std::pair<unsigned char*, size_t>> blocks;
+    size_t total = 0;
+    for (int k = 0; k < 3000; ++k) {
+        const size_t bytes = k == 1234 ? 3 * kMiB / 2 : size_t(k * 37 % 2900);
+        auto* p = static_cast<unsigned char*>(arena.allocate(bytes));
+        ASSERT_EQ(reinterpret_cast<uintptr_t>(p) % 16, 0u) << k;
+        std::memset(p, k & 255, bytes);
+        blocks.emplace_back(p, bytes);
+        total += bytes;
+    }
+    int64_t wrong = 0;
+    for (size_t k = 0; k < blocks.size(); ++k)
+        for (size_t i = 0; i < blocks[k].second; ++i) wrong += blocks[k].first[i] != (k & 255);
+    EXPECT_EQ(wrong, 0);
+    EXPECT_GE(arena.reserved_bytes(), total);
+}
+
+// ArenaVector: grows in its arena, keeps the arena when moved, and without an arena is an
+// ordinary vector on the heap.
+TEST(Memory, ArenaVectorsGrowMoveAndFallBackToTheHeap) {
+    ChunkArena arena;
+    ArenaVector<int64_t> a{ArenaAllocator<int64_t>(&arena)};
+    for (int64_t i = 0; i < 100000; ++i) a.push_back(i * 3);
+    ArenaVector<int64_t> b;
+    b = std::move(a);
+    EXPECT_EQ(b.get_allocator().arena, &arena);
+    ASSERT_EQ(b.size(), 100000u);
+    for (int64_t i = 0; i < 100000; i += 997) ASSERT_EQ(b[size_t(i)], i * 3);
+    ArenaVector<int32_t> heap(1000, 5);
+    EXPECT_EQ(heap.get_allocator().arena, nullptr);
+    heap.resize(50000, 6);
+    EXPECT_EQ(heap[999], 5);
+    EXPECT_EQ(heap.back(), 6);
 }
 
 }  // namespace

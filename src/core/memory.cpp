@@ -188,6 +188,47 @@ uint64_t available_memory_bytes() {
     return available;
 }
 
+namespace {
+constexpr size_t kArenaChunk = kHugePage;
+}
+
+ChunkArena::~ChunkArena() {
+    for (const Chunk& c : chunks_) free_large(c.data, c.size);
+}
+
+void* ChunkArena::allocate(size_t bytes) {
+    bytes = (bytes + 15) / 16 * 16;
+    if (bytes == 0) bytes = 16;
+    // Under AddressSanitizer every request is a block of its own, so that it still sees
+    // the bounds of each array.
+    if (!VVIS_BLOCK_CACHE) {
+        chunks_.push_back({static_cast<char*>(allocate_large(bytes)), bytes});
+        used_ = bytes;  // (never bumped into)
+        return chunks_.back().data;
+    }
+    if (chunks_.empty() || chunks_.back().size - used_ < bytes) {
+        // A request over half a chunk gets a block of its own, kept before the last
+        // chunk so that the last chunk's free room stays usable.
+        if (bytes > kArenaChunk / 2) {
+            Chunk own{static_cast<char*>(allocate_large(bytes)), bytes};
+            chunks_.insert(chunks_.empty() ? chunks_.end() : chunks_.end() - 1, own);
+            if (chunks_.size() == 1) used_ = bytes;  // the only chunk: full
+            return own.data;
+        }
+        chunks_.push_back({static_cast<char*>(allocate_large(kArenaChunk)), kArenaChunk});
+        used_ = 0;
+    }
+    char* p = chunks_.back().data + used_;
+    used_ += bytes;
+    return p;
+}
+
+size_t ChunkArena::reserved_bytes() const {
+    size_t n = 0;
+    for (const Chunk& c : chunks_) n += c.size;
+    return n;
+}
+
 void free_large(void* p, size_t bytes) {
     if (!p) return;
     if (bytes < kLargeThreshold) {

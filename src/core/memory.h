@@ -15,6 +15,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <new>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -66,5 +67,65 @@ struct LargeAllocator {
 
 template <class T>
 using LargeVector = std::vector<T, LargeAllocator<T>>;
+
+// Bump allocation of many small arrays that live and die together (the shear-warp
+// encodings' per-slice runs and row starts) from 2 MiB chunks of allocate_large, that is
+// from huge pages and from the freed blocks kept for reuse. From the C heap instead, a cold
+// build faulted those arrays in 4 KiB page by page (~12 us a page on these machines: ~1 ms
+// of the bundled sample's 3.3 ms axis). Nothing is freed before the arena dies. Not
+// thread-safe: one arena per thread.
+class ChunkArena {
+  public:
+    ChunkArena() = default;
+    ChunkArena(const ChunkArena&) = delete;
+    ChunkArena& operator=(const ChunkArena&) = delete;
+    ~ChunkArena();
+    void* allocate(size_t bytes);  // aligned to 16 bytes
+    size_t reserved_bytes() const;
+
+  private:
+    struct Chunk {
+        char* data;
+        size_t size;
+    };
+    std::vector<Chunk> chunks_;
+    size_t used_ = 0;  // in the last chunk
+};
+
+// std::vector's allocator over a ChunkArena (deallocate does nothing: the arena frees all at
+// once); without an arena (default-constructed) it is the ordinary heap. It travels with a
+// vector's move, so a vector moved from an arena-backed one keeps using that arena.
+template <class T>
+struct ArenaAllocator {
+    using value_type = T;
+    using propagate_on_container_move_assignment = std::true_type;
+    using propagate_on_container_copy_assignment = std::true_type;
+    using propagate_on_container_swap = std::true_type;
+    ChunkArena* arena = nullptr;
+    ArenaAllocator() = default;
+    explicit ArenaAllocator(ChunkArena* a) noexcept : arena(a) {}
+    template <class U>
+    ArenaAllocator(const ArenaAllocator<U>& o) noexcept : arena(o.arena) {}
+    T* allocate(size_t n) {
+        if (n > size_t(-1) / sizeof(T)) throw std::bad_alloc();
+        static_assert(alignof(T) <= 16, "the arena aligns to 16 bytes");
+        return static_cast<T*>(arena ? arena->allocate(n * sizeof(T))
+                                     : ::operator new(n * sizeof(T)));
+    }
+    void deallocate(T* p, size_t) noexcept {
+        if (!arena) ::operator delete(p);
+    }
+    template <class U>
+    bool operator==(const ArenaAllocator<U>& o) const noexcept {
+        return arena == o.arena;
+    }
+    template <class U>
+    bool operator!=(const ArenaAllocator<U>& o) const noexcept {
+        return arena != o.arena;
+    }
+};
+
+template <class T>
+using ArenaVector = std::vector<T, ArenaAllocator<T>>;
 
 }  // namespace vvis

@@ -8,6 +8,7 @@
 #include "cpu/shearwarp_rle.h"
 
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -343,11 +344,14 @@ constexpr int kSideBySide = 16;  // slices of axis 0 planned and filled together
 template <class KeepRow>
 VVIS_CPU_CLONES __attribute__((flatten)) void plan_slices(const ShearWarpEncoding& e,
                                                           const KeepRow* keep_rows, Plane* planes,
-                                                          SwSlice* slices, int count) {
+                                                          SwSlice* slices, int count,
+                                                          ChunkArena* arena) {
     // linear: cell rows 0..nv-1 and cells 0..nu-1 (the last ones reach into the padding,
     // used only where the sample sits exactly on the border voxel).
     const int rows = e.nv, cols = e.nu;
     for (int g = 0; g < count; ++g) {
+        slices[g].row_begin = ArenaVector<int32_t>(ArenaAllocator<int32_t>(arena));
+        slices[g].runs = ArenaVector<SwRun>(ArenaAllocator<SwRun>(arena));
         slices[g].row_begin.assign(size_t(rows) + 1, 0);
         slices[g].sample_count = 0;
         // keep: the kept cells of one row, then 8 zero bytes (the end of every run and word).
@@ -484,9 +488,12 @@ ShearWarpEncoding build_shearwarp_encoding(const Scene& scene, int axis, bool li
                     voxel_field->x_major.size() == size_t(volume.dims().count()) * sizeof(T)
                 ? reinterpret_cast<const T*>(voxel_field->x_major.data())
                 : nullptr;
-        // Pass 1: runs and sample counts per slice.
+        // Pass 1: runs and sample counts per slice, their arrays in one arena per thread.
+        tbb::enumerable_thread_specific<std::unique_ptr<ChunkArena>> arenas;
         tbb::parallel_for(
             tbb::blocked_range<int>(0, groups), [&](const tbb::blocked_range<int>& r) {
+                std::unique_ptr<ChunkArena>& arena = arenas.local();
+                if (!arena) arena = std::make_unique<ChunkArena>();
                 std::vector<Plane> planes(static_cast<size_t>(group));
                 std::vector<T> columns(2 *
                                        size_t(e.nu));  // ValueKeep's scratch (one row at a time)
@@ -504,20 +511,22 @@ ShearWarpEncoding build_shearwarp_encoding(const Scene& scene, int axis, bool li
                                 x_major ? 1 : su, x_major ? size_t(e.nu) : sv, values.bin.data(),
                                 values.first_relevant.data(), values.relevant.data(), &values,
                                 columns.data(), columns.data() + e.nu});
-                        plan_slices(e, keeps.data(), planes.data(), slices, n);
+                        plan_slices(e, keeps.data(), planes.data(), slices, n, arena.get());
                     } else {
                         std::vector<GatherKeep<T>> keeps;
                         for (int w = w0; w < w0 + n; ++w)
                             keeps.push_back(GatherKeep<T>{volume, table, quantiser, field, e,
                                                           relevance, by_gradient, w,
                                                           &planes[size_t(w - w0)]});
-                        plan_slices(e, keeps.data(), planes.data(), slices, n);
+                        plan_slices(e, keeps.data(), planes.data(), slices, n, arena.get());
                     }
                     for (int g = 0; g < n; ++g)
                         for (const SwRun& run : slices[g].runs) count += run.length;
                 }
                 encoded += count;
             });
+        for (std::unique_ptr<ChunkArena>& a : arenas)
+            if (a) e.arenas.push_back(std::move(a));
         std::vector<int64_t> first(size_t(e.nw) + 1, 0);
         for (int w = 0; w < e.nw; ++w)
             first[size_t(w) + 1] = first[size_t(w)] + e.slices[size_t(w)].sample_count;

@@ -21,6 +21,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "classify/material_table.h"
@@ -50,9 +51,10 @@ struct SwRun {
     int64_t data = 0;  // first sample in the encoding's samples
 };
 
+// A slice's arrays come from the encoding's arenas (core/memory.h: ChunkArena).
 struct SwSlice {
-    std::vector<int32_t> row_begin;  // runs of row r: runs[row_begin[r] .. row_begin[r+1])
-    std::vector<SwRun> runs;
+    ArenaVector<int32_t> row_begin;  // runs of row r: runs[row_begin[r] .. row_begin[r+1])
+    ArenaVector<SwRun> runs;
     int64_t sample_count = 0;  // samples of this slice's runs
     // The rows that have runs lie in [first_row, last_row] (none: first_row > last_row), so
     // that the composite passes the rows above and below a compact object without a look.
@@ -80,11 +82,20 @@ class SwRelevance {
     std::vector<int32_t> sat_;  // (nd+1) x (ng+1)
 };
 
+// Move-only: the slices' arrays live in its arenas.
 struct ShearWarpEncoding {
+    ShearWarpEncoding() = default;
+    ShearWarpEncoding(ShearWarpEncoding&&) = default;
+    ShearWarpEncoding& operator=(ShearWarpEncoding&&) = default;
+    ShearWarpEncoding(const ShearWarpEncoding&) = delete;
+    ShearWarpEncoding& operator=(const ShearWarpEncoding&) = delete;
+
     int axis = 2, axis_u = 0, axis_v = 1;  // principal axis; in-slice axes (u fastest)
     int nu = 0, nv = 0, nw = 0;            // voxels along u, v, w
     bool linear = true;
-    bool gradients = false;       // g[] filled in
+    bool gradients = false;  // g[] filled in
+    // Declared before the slices, so that they go after them.
+    std::vector<std::unique_ptr<ChunkArena>> arenas;
     std::vector<SwSlice> slices;  // nw
     // Every slice's samples, slice after slice, in one buffer on huge pages: as separate
     // vectors per slice, a build spent most of its time in page faults (4 KiB pages here
