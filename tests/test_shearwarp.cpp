@@ -14,6 +14,7 @@
 #include "cpu/registry.h"
 #include "cpu/shearwarp.h"
 #include "cpu/shearwarp_rle.h"
+#include "cpu/shearwarp_shade.h"
 #include "cpu/shearwarp_warp.h"
 #include "render_test_util.h"
 
@@ -184,6 +185,43 @@ Volume signed_marschner_lobb(int n) {
         v.voxels<int16_t>()[i] = int16_t(ml.voxels<int16_t>()[i] - 16384);
     v.update_value_range();
     return v;
+}
+
+// The per-TF material index: every relevant cell maps to a distinct material equal to the
+// cell's own, every other cell to 0 (not visible); a TF of two boxes over density x gradient
+// has 256 x 256 cells and two materials; with min-opacity, the box below it drops out.
+TEST(ShearWarp, MaterialIndexMapsCellsToTheirDistinctMaterials) {
+    TfItem edge = box(0.3, 0.6, {0.1f, 0.1f, 0.1f}, 0.5, {0.5f, 0.4f, 0.3f});
+    std::get<BoxItem>(edge.shape).gradient = {0.3, 0.8};
+    TransferFunction tf;
+    tf.items = {edge, box(0.7, 0.8, {0.1f, 0.3f, 0.1f}, 0.01)};
+    const Volume v = make_marschner_lobb(24);
+    const Scene scene = prepare_scene(v, tf);
+    const MaterialTable& table = scene.classification->materials();
+    ASSERT_GT(table.gradient_bins(), 1);
+    const double sx = scene.volume->spacing().x;
+    for (double min_opacity : {0.0, 0.05}) {
+        SCOPED_TRACE("min-opacity " + std::to_string(min_opacity));
+        const SwRelevance relevance(table, sx, min_opacity);
+        const sw_composite::SwMaterials m = sw_composite::sw_materials(table, relevance);
+        EXPECT_EQ(m.distinct.size(), min_opacity > 0 ? 1u : 2u);
+        int64_t wrong = 0, relevant = 0;
+        for (int g = 0; g < table.gradient_bins(); ++g) {
+            for (int d = 0; d < table.density_bins(); ++d) {
+                const size_t cell = size_t(g) * size_t(table.density_bins()) + size_t(d);
+                const uint32_t id = m.id[cell];
+                wrong += m.visible[cell] != (id != 0);
+                wrong += (id != 0) != relevance.relevant(d, g);
+                if (id == 0) continue;
+                ++relevant;
+                const Material &a = m.distinct[id - 1], &b = table.at_bins(d, g);
+                wrong += !(a.tau == b.tau && a.emission == b.emission && a.diffuse == b.diffuse &&
+                           a.specular == b.specular && a.glossiness == b.glossiness);
+            }
+        }
+        EXPECT_EQ(wrong, 0);
+        EXPECT_GT(relevant, 1000);
+    }
 }
 
 // Every sample the encoding drops is one the MaterialTable calls transparent; every kept
@@ -403,6 +441,38 @@ void nearest_encoding_stores_materials(const Scene& scene, const SwVoxels& field
 
 // The voxel field is made once per volume and gradients: a new TF on the same gradients
 // (as the viewer's editor makes) rebuilds the encodings from it.
+// What the renderer keeps per TF (encodings, material index) goes with a TF edit and a new
+// min-opacity: its next image is a fresh renderer's, bit for bit, under 1D and 2D TFs.
+TEST(ShearWarp, AfterATransferFunctionEditTheImageIsAFreshRenderers) {
+    const Volume v = make_marschner_lobb(24);
+    TfItem edge = box(0.3, 0.6, {0.1f, 0.1f, 0.1f}, 0.5, {0.5f, 0.4f, 0.3f});
+    std::get<BoxItem>(edge.shape).gradient = {0.3, 0.8};
+    TransferFunction by_gradient;
+    // The second box borders the first, so that cells kept for the first (linear) have
+    // samples in the second, which min-opacity 0.05 makes invisible.
+    by_gradient.items = {edge, box(0.6, 0.8, {0.1f, 0.3f, 0.1f}, 0.02)};
+    const Scene a = prepare_scene(v, ramp_tf(0.5));
+    const Scene b = prepare_scene(v, by_gradient);
+    const Scene c = prepare_scene(v, ramp_tf(0.9));
+    const View view = view_at(30, 20, 48);
+    ShearWarpRenderer r;  // the registry's: options from the settings
+    RenderSettings s;
+    const auto same = [](const Image& x, const Image& y) {
+        return x.rgba.size() == y.rgba.size() &&
+               std::memcmp(x.rgba.data(), y.rgba.data(), x.rgba.size() * sizeof(float)) == 0;
+    };
+    r.render(a, view, s, nullptr);
+    for (const Scene* next : {&b, &c, &b}) {
+        const Image kept = r.render(*next, view, s, nullptr);
+        EXPECT_TRUE(same(kept, ShearWarpRenderer().render(*next, view, s, nullptr)));
+    }
+    s.shearwarp.min_opacity = 0.05;  // drops the second box of by_gradient
+    const Image kept = r.render(b, view, s, nullptr);
+    EXPECT_TRUE(same(kept, ShearWarpRenderer().render(b, view, s, nullptr)));
+    RenderSettings exact;
+    EXPECT_FALSE(same(kept, ShearWarpRenderer().render(b, view, exact, nullptr)));
+}
+
 TEST(ShearWarp, VoxelFieldOutlivesTransferFunctionChanges) {
     const Volume v = make_marschner_lobb(24);
     const Scene a = prepare_scene(v, ramp_tf(0.5));

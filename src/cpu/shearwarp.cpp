@@ -300,9 +300,9 @@ void composite_step(const CompositeContext& c, int y, const SliceSpan& span, flo
     for (int i = 0; i < n; ++i) {
         const Pending& q = pending[i];
         float* px = row + 4 * size_t(q.x);
-        if (full(q.x)
-                ? composite_lit(c, mats[size_t(q.material)], ndl[i], px)
-                : composite_part_lit(c, c.materials[size_t(q.material)], part(q.x), ndl[i], px)) {
+        const uint32_t id = c.material_id[size_t(q.material)];
+        if (full(q.x) ? composite_lit(c, mats[id], ndl[i], px)
+                      : composite_part_lit(c, c.materials[id], part(q.x), ndl[i], px)) {
             next[q.x] = q.x + 1;
             ++counts->terminated;
         }
@@ -384,9 +384,11 @@ void ShearWarpRenderer::set_options(const ShearWarpOptions& options) {
 
 void ShearWarpRenderer::apply_options(const ShearWarpOptions& options) {
     // The encodings depend on the min-opacity (which runs are kept), not on the scale.
-    if (options.min_opacity != options_.min_opacity)
+    if (options.min_opacity != options_.min_opacity) {
         for (auto& axis : cache_)
             for (auto& slot : axis) slot.reset();
+        materials_.reset();
+    }
     options_ = options;
 }
 
@@ -400,6 +402,7 @@ std::shared_ptr<const ShearWarpEncoding> ShearWarpRenderer::encoding(const Scene
     if (!same) {
         for (auto& a : cache_)
             for (auto& slot : a) slot.reset();
+        materials_.reset();
         cache_classification_ = scene.classification.get();
         cache_owner_ = scene.classification;
         cache_volume_ = scene.volume;
@@ -468,8 +471,10 @@ Image ShearWarpRenderer::render(const Scene& scene, const View& view,
     bool built = false;
     const std::shared_ptr<const ShearWarpEncoding> enc = encoding(scene, f.axis, linear, &built);
     const MaterialTable& table = scene.classification->materials();
-    const SwRelevance relevance(table, sp.x, options_.min_opacity);
-    const ViewTables tables = view_tables(table, relevance, f.delta);
+    if (!materials_)  // dropped with the encodings
+        materials_ = std::make_shared<const SwMaterials>(
+            sw_materials(table, SwRelevance(table, sp.x, options_.min_opacity)));
+    const ViewTables tables = view_tables(*materials_, f.delta);
     st.setup_ms = ms_since(start);
 
     // sw_warp writes every pixel: no zero fill needed.
@@ -488,7 +493,8 @@ Image ShearWarpRenderer::render(const Scene& scene, const View& view,
                        &table,
                        tables.materials.data(),
                        tables.half.data(),
-                       tables.visible.data(),
+                       materials_->id.data(),
+                       materials_->visible.data(),
                        tables.specular.data(),
                        f,
                        {0, 0, 0},

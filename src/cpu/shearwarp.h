@@ -79,6 +79,10 @@ struct ShearWarpFrame {
 
 struct ShearWarpEncoding;  // shearwarp_rle.h
 struct SwVoxels;           // shearwarp_rle.h
+namespace sw_composite {
+struct SwMaterials;  // shearwarp_shade.h
+}
+using sw_composite::SwMaterials;
 
 class ShearWarpRenderer : public Renderer {
   public:
@@ -116,6 +120,8 @@ class ShearWarpRenderer : public Renderer {
     std::weak_ptr<const GradientField> cache_gradients_owner_;  // no ABA on the pointer
     std::weak_ptr<const Classification> cache_owner_;
     std::shared_ptr<const ShearWarpEncoding> cache_[3][2];
+    // The TF's relevant cells and distinct materials (shearwarp_shade.h), with the same key.
+    std::shared_ptr<const SwMaterials> materials_;
     // The voxel field outlives TF changes: key (volume, gradients).
     std::shared_ptr<const SwVoxels> voxels_;
     const void* voxels_volume_ = nullptr;

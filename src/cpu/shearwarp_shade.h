@@ -5,9 +5,11 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <map>
 #include <vector>
 
 #include "classify/material_table.h"
@@ -19,8 +21,55 @@ namespace vvis {
 namespace sw_composite {
 
 // ---- [tables] ----
-// Per material-table cell for this view's sample distance: opacity and the material's
-// source terms multiplied by the emission weight (1 - exp(-tau delta)) / tau, so that
+// Per TF and min-opacity (the renderer keeps it with the encodings): the relevant cells of
+// the material table and their distinct materials, so that a view's tables cost what the TF
+// has, not what the table has. A TF of a few boxes over density x gradient is 65536 cells
+// and a handful of materials: tables per cell took ~1.8 ms of each 3 ms frame of the
+// bundled sample under such a TF.
+struct SwMaterials {
+    std::vector<uint32_t> id;      // per cell: 0 not relevant, else 1 + its index in distinct
+    std::vector<uint8_t> visible;  // per cell: id != 0 (the composite's branchless test)
+    std::vector<Material> distinct;
+};
+
+inline SwMaterials sw_materials(const MaterialTable& table, const SwRelevance& relevance) {
+    SwMaterials m;
+    const size_t cells = size_t(table.density_bins()) * size_t(table.gradient_bins());
+    m.id.assign(cells, 0);
+    m.visible.assign(cells, 0);
+    // Materials as their bits (exact equality; a -0 beside a 0 merely stays apart).
+    typedef std::array<uint32_t, 11> Key;
+    const auto key = [](const Material& x) {
+        const float f[11] = {x.tau,        x.emission.r, x.emission.g, x.emission.b,
+                             x.diffuse.r,  x.diffuse.g,  x.diffuse.b,  x.specular.r,
+                             x.specular.g, x.specular.b, x.glossiness};
+        Key k;
+        std::memcpy(k.data(), f, sizeof f);
+        return k;
+    };
+    std::map<Key, uint32_t> seen;
+    Key last{};
+    uint32_t last_id = 0;
+    for (int g = 0; g < table.gradient_bins(); ++g) {
+        for (int d = 0; d < table.density_bins(); ++d) {
+            if (!relevance.relevant(d, g)) continue;  // transparent (or below min_opacity)
+            const Material& x = table.at_bins(d, g);
+            const Key k = key(x);
+            if (last_id == 0 || k != last) {  // neighbouring cells mostly share one
+                const auto it = seen.emplace(k, uint32_t(m.distinct.size() + 1));
+                if (it.second) m.distinct.push_back(x);
+                last = k, last_id = it.first->second;
+            }
+            const size_t cell = size_t(g) * size_t(table.density_bins()) + size_t(d);
+            m.id[cell] = last_id;
+            m.visible[cell] = 1;
+        }
+    }
+    return m;
+}
+
+// Per view, for this view's sample distance: opacity and the material's source terms
+// multiplied by the emission weight (1 - exp(-tau delta)) / tau, so that
 // e + d |n.l| + s P(|n.h|) (shade(), P = specular_power) is the premultiplied colour of the
 // segment (optics.h). P is tabulated per view for each glossiness in use (1024 intervals,
 // linear between them: error < 1e-4 for exponents up to 100), so a sample costs no pow.
@@ -29,64 +78,55 @@ struct ViewMaterial {
     float ext = 0;  // tau delta: opacity of a fraction phi of the slab 1 - exp(-ext phi)
     float e[3] = {0, 0, 0}, d[3] = {0, 0, 0}, s[3] = {0, 0, 0};
     int spec = -1;  // specular table, -1: no specular term
-    bool visible = false;
     bool lit = false;
 };
 
 constexpr int kSpecularIntervals = 1024;
 
+// Indexed by SwMaterials::id (0: none).
 struct ViewTables {
     std::vector<ViewMaterial> materials;
     std::vector<ViewMaterial> half;  // the same for delta / 2 (the first and last slice)
-    std::vector<uint8_t> visible;    // materials[i].visible, dense (the composite's test)
     std::vector<float> specular;     // (kSpecularIntervals + 1) per glossiness
 };
 
-inline ViewTables view_tables(const MaterialTable& table, const SwRelevance& relevance,
-                              double delta) {
+inline ViewTables view_tables(const SwMaterials& materials, double delta) {
     ViewTables t;
-    t.materials.resize(size_t(table.density_bins()) * size_t(table.gradient_bins()));
+    t.materials.resize(materials.distinct.size() + 1);
     t.half.resize(t.materials.size());
-    t.visible.assign(t.materials.size(), 0);
     std::vector<float> glossiness;
-    for (int g = 0; g < table.gradient_bins(); ++g) {
-        for (int d = 0; d < table.density_bins(); ++d) {
-            ViewMaterial& vm = t.materials[size_t(g) * size_t(table.density_bins()) + size_t(d)];
-            if (!relevance.relevant(d, g)) continue;  // transparent (or below min_opacity)
-            const Material& m = table.at_bins(d, g);
-            const float w = float(segment_emission_weight(m.tau, delta));
-            const Rgb* terms[3] = {&m.emission, &m.diffuse, &m.specular};
-            float* out[3] = {vm.e, vm.d, vm.s};
-            for (int k = 0; k < 3; ++k)
-                out[k][0] = terms[k]->r * w, out[k][1] = terms[k]->g * w,
-                out[k][2] = terms[k]->b * w;
-            vm.alpha = float(segment_alpha(m.tau, delta));
-            vm.ext = float(m.tau * delta);
-            vm.visible = true;
-            t.visible[size_t(g) * size_t(table.density_bins()) + size_t(d)] = 1;
-            vm.lit = m.needs_lighting();
-            if (!(m.specular == Rgb{})) {
-                const auto it = std::find(glossiness.begin(), glossiness.end(), m.glossiness);
-                vm.spec = int(it - glossiness.begin());
-                if (it == glossiness.end()) {
-                    glossiness.push_back(m.glossiness);
-                    for (int k = 0; k <= kSpecularIntervals; ++k)
-                        t.specular.push_back(
-                            specular_power(float(k) / kSpecularIntervals, m.glossiness));
-                }
+    for (size_t i = 0; i < materials.distinct.size(); ++i) {
+        const Material& m = materials.distinct[i];
+        ViewMaterial& vm = t.materials[i + 1];
+        const float w = float(segment_emission_weight(m.tau, delta));
+        const Rgb* terms[3] = {&m.emission, &m.diffuse, &m.specular};
+        float* out[3] = {vm.e, vm.d, vm.s};
+        for (int k = 0; k < 3; ++k)
+            out[k][0] = terms[k]->r * w, out[k][1] = terms[k]->g * w, out[k][2] = terms[k]->b * w;
+        vm.alpha = float(segment_alpha(m.tau, delta));
+        vm.ext = float(m.tau * delta);
+        vm.lit = m.needs_lighting();
+        if (!(m.specular == Rgb{})) {
+            const auto it = std::find(glossiness.begin(), glossiness.end(), m.glossiness);
+            vm.spec = int(it - glossiness.begin());
+            if (it == glossiness.end()) {
+                glossiness.push_back(m.glossiness);
+                for (int k = 0; k <= kSpecularIntervals; ++k)
+                    t.specular.push_back(
+                        specular_power(float(k) / kSpecularIntervals, m.glossiness));
             }
-            // Half the sample distance: the same material with its opacity and source
-            // terms for delta / 2.
-            ViewMaterial& hm = t.half[size_t(g) * size_t(table.density_bins()) + size_t(d)];
-            hm = vm;
-            const float hw = float(segment_emission_weight(m.tau, 0.5 * delta));
-            float* half_out[3] = {hm.e, hm.d, hm.s};
-            for (int k = 0; k < 3; ++k)
-                half_out[k][0] = terms[k]->r * hw, half_out[k][1] = terms[k]->g * hw,
-                half_out[k][2] = terms[k]->b * hw;
-            hm.alpha = float(segment_alpha(m.tau, 0.5 * delta));
-            hm.ext = float(m.tau * 0.5 * delta);
         }
+        // Half the sample distance: the same material with its opacity and source terms for
+        // delta / 2.
+        ViewMaterial& hm = t.half[i + 1];
+        hm = vm;
+        const float hw = float(segment_emission_weight(m.tau, 0.5 * delta));
+        float* half_out[3] = {hm.e, hm.d, hm.s};
+        for (int k = 0; k < 3; ++k)
+            half_out[k][0] = terms[k]->r * hw, half_out[k][1] = terms[k]->g * hw,
+            half_out[k][2] = terms[k]->b * hw;
+        hm.alpha = float(segment_alpha(m.tau, 0.5 * delta));
+        hm.ext = float(m.tau * 0.5 * delta);
     }
     return t;
 }
@@ -95,9 +135,10 @@ inline ViewTables view_tables(const MaterialTable& table, const SwRelevance& rel
 struct CompositeContext {
     const ShearWarpEncoding* encoding;
     const MaterialTable* table;
-    const ViewMaterial* materials;
+    const ViewMaterial* materials;       // by SwMaterials::id
     const ViewMaterial* half_materials;  // for half a sample distance (first and last slice)
-    const uint8_t* visible;
+    const uint32_t* material_id;         // per material-table cell (SwMaterials::id)
+    const uint8_t* visible;              // per material-table cell
     const float* specular;
     SwFactor factor;
     float light[3];

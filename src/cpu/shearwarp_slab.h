@@ -145,7 +145,7 @@ inline void composite_at(const CompositeContext& c, const SwSlice& slice, int x,
                                                        g[1] * g[1] + g[2] * g[2] + g[3] * g[3]);
     if (!c.visible[size_t(mi)]) return;
     cover[2] = std::min(cover[2], x), cover[3] = std::max(cover[3], x);
-    if (shade_composite_part(c, c.materials[size_t(mi)], phi, g[1], g[2], g[3],
+    if (shade_composite_part(c, c.materials[c.material_id[size_t(mi)]], phi, g[1], g[2], g[3],
                              row + 4 * size_t(x))) {
         next[x] = x + 1;
         ++counts->terminated;
