@@ -2,14 +2,17 @@
 // with VolPack (Lacroute's shear-warp library) as a peer in the same run.
 //
 //   build/bench_shearwarp [--size N] [--views V] [--runs R] [--out DIR] [--sample FILE]
-//                         [--cases ml,sphere,sample] [--interp linear,nearest]
+//                         [--cases ml,sphere,sample,boxes] [--interp linear,nearest]
 //                         [--scales 1,2,3] [--threads 1,2] [--no-reference] [--no-volpack]
 //                         [--grid-limit] [--minima ROUNDS] [--gradient central|fourth-order]
 //                         [--psnr-views P]
 //
 // Cases: Marschner-Lobb 128^3 and the 256^3 test sphere (uint8) with the ML ramp TF of
 // bench_render (lit, headlight), PSNR against `reference --analytic ml|sphere`; the bundled
-// sample with its automatic TF against the grid reference. N x N orthographic (default
+// sample with its automatic TF against the grid reference, and the sample again under three
+// boxes over density x gradient (classify/tf_presets.h, the boundary and inside boxes; no
+// VolPack rows: the peer cannot select by gradient; PSNR on the first view only), the usual
+// vvis TF and a 256 x 256 material table. N x N orthographic (default
 // 512), V views around Y at elevation 20 (default 8), PSNR on the first view. For interp
 // linear/nearest x intermediate scale 1/2/3 x threads 1/2 (plus VolPack's minimum voxel
 // opacity 0.05 at scale 1): RLE build ms (median of 3 cold builds of the one axis the first
@@ -54,6 +57,7 @@
 
 #include "bench_util.h"
 #include "classify/suggest.h"
+#include "classify/tf_presets.h"
 #include "classify/tf_xml.h"
 #include "core/generators.h"
 #include "core/io/io_util.h"
@@ -73,6 +77,21 @@ using namespace vvis;
 namespace {
 
 const char* kRampTf = bench::marschner_lobb_ramp_tf();
+
+// The cases' TFs: Marschner-Lobb's ramp for the analytic cases, the automatic TF for the
+// sample, three boxes over density x gradient around its best isovalue for "boxes".
+TransferFunction case_transfer_function(const std::string& key, const Volume& volume) {
+    if (key == "ml" || key == "sphere") return parse_transfer_function(kRampTf, "ramp");
+    if (key == "boxes") {
+        const std::vector<IsovalueSuggestion> best = suggest_isovalues(volume, 1);
+        TransferFunction tf = boundary_boxes_tf(best.empty() ? 0.5 : best.front().density);
+        // Without the shell below the boundary: at the sample's boundary (0.13) it would
+        // reach down to the air, and every ray would cross a glowing fog.
+        tf.items.resize(2);
+        return tf;
+    }
+    return automatic_transfer_function(volume);
+}
 
 double median(std::vector<double> v) {
     std::sort(v.begin(), v.end());
@@ -149,7 +168,7 @@ std::string interleaved_target2(const std::string& name, const Scene& scene, con
 }  // namespace
 
 int main(int argc, char** argv) {
-    std::vector<std::string> case_names = {"ml", "sphere", "sample"};
+    std::vector<std::string> case_names = {"ml", "sphere", "sample", "boxes"};
     std::vector<Interpolation> interps = {Interpolation::Linear, Interpolation::Nearest};
     std::vector<int> scales = {1, 2, 3}, thread_counts = {1, 2};
     bool with_reference = true, with_volpack = true, grid_limit = false, lists_ok = true;
@@ -208,10 +227,11 @@ int main(int argc, char** argv) {
     bench::RenderBenchOptions opts;
     if (!lists_ok || interps.empty() || scales.empty() || thread_counts.empty() ||
         !bench::parse_render_bench_options(int(rest.size()), rest.data(), true, &opts)) {
-        std::fprintf(stderr,
-                     "  [--cases ml,sphere,sample] [--interp linear,nearest] [--scales 1,2,3]\n"
-                     "  [--threads 1,2] [--no-reference] [--no-volpack] [--grid-limit]\n"
-                     "  [--minima ROUNDS] [--gradient central|fourth-order] [--psnr-views P]\n");
+        std::fprintf(
+            stderr,
+            "  [--cases ml,sphere,sample,boxes] [--interp linear,nearest] [--scales 1,2,3]\n"
+            "  [--threads 1,2] [--no-reference] [--no-volpack] [--grid-limit]\n"
+            "  [--minima ROUNDS] [--gradient central|fourth-order] [--psnr-views P]\n");
         return 2;
     }
     if (grid_limit && !with_reference)
@@ -260,8 +280,11 @@ int main(int argc, char** argv) {
         } else if (key == "sample") {
             k.name = "bundled sample";
             k.volume = read_volume(sample);
+        } else if (key == "boxes") {
+            k.name = "bundled sample, boxes over density x gradient";
+            k.volume = read_volume(sample);
         } else {
-            std::fprintf(stderr, "bench_shearwarp: unknown case %s (ml, sphere, sample)\n",
+            std::fprintf(stderr, "bench_shearwarp: unknown case %s (ml, sphere, sample, boxes)\n",
                          key.c_str());
             return 2;
         }
@@ -269,22 +292,24 @@ int main(int argc, char** argv) {
     }
     std::vector<std::string> notes;
     for (Case& k : cases) {
-        const TransferFunction tf = k.key != "sample" ? parse_transfer_function(kRampTf, "ramp")
-                                                      : automatic_transfer_function(k.volume);
+        const TransferFunction tf = case_transfer_function(k.key, k.volume);
         SceneOptions so;
         so.gradient_filter = gradient_filter;
         k.scene = prepare_scene(k.volume, tf, so);
 #ifdef VVIS_HAVE_VOLPACK
         // Only against an analytic signal: the sample's grid reference has the scene's normals.
         if (gradient_filter != GradientFilter::Central && with_volpack && minima == 0 &&
-            k.key != "sample")
+            (k.key == "ml" || k.key == "sphere"))
             k.central_scene = prepare_scene(k.volume, tf);
 #endif
         if (!with_reference) continue;
         RenderSettings s;
-        s.analytic = k.key == "sample" ? "" : k.key;
+        s.analytic = k.key == "ml" || k.key == "sphere" ? k.key : "";
         std::fprintf(stderr, "bench_shearwarp: reference for %s ...\n", k.name.c_str());
-        for (int v = 0; v < psnr_views; ++v)
+        // The boxes' exact reference takes ~30 s a view at 512^2 (their inside box fills the
+        // head): its PSNR is the first view's only.
+        const int reference_views = k.key == "boxes" ? 1 : psnr_views;
+        for (int v = 0; v < reference_views; ++v)
             k.references.push_back(
                 create_renderer("reference")->render(k.scene, view_at(v), s, nullptr));
         k.reference = k.references[0];
@@ -499,7 +524,13 @@ int main(int argc, char** argv) {
         }
 #ifdef VVIS_HAVE_VOLPACK
         // ---- VolPack ----
-        if (with_volpack) try {
+        // No VolPack rows (and so no target lines) for the boxes: the peer weights its
+        // materials per density byte, and these boxes also select by gradient length.
+        if (with_volpack && c.key == "boxes")
+            notes.push_back(c.name +
+                            ": no VolPack rows (the peer's materials are weighted per "
+                            "density byte; these boxes also select by gradient)");
+        if (with_volpack && c.key != "boxes") try {
                 struct VpConfig {
                     int channels;
                     double min_opacity;

@@ -114,19 +114,9 @@ TransferFunction band_tf(double center, double width) {
     return tf;
 }
 
-// A vvis-style ordered 2D box set around the boundary density d: the boundary itself
-// where the gradient is long (lit, dense), the material above it where the gradient is
-// short (faint, emissive), and a thin glowing shell below it.
+// classify/tf_presets.h: three boxes over density x gradient around d.
 TransferFunction boxes_tf(double d) {
-    TransferFunction tf;
-    tf.items.push_back(
-        item("boundary: strong gradient",
-             box(d - 0.06, d + 0.06, 0.25, 1, {0.05f, 0.05f, 0.05f}, {0.9f, 0.8f, 0.6f}, 1.5)));
-    tf.items.push_back(item("inside: weak gradient", box(d + 0.06, 1, 0, 0.25, {0.02f, 0.04f, 0.1f},
-                                                         {0.1f, 0.2f, 0.5f}, 0.05)));
-    tf.items.push_back(
-        item("shell below", box(d - 0.15, d - 0.06, 0, 1, {0.15f, 0.03f, 0.02f}, {0, 0, 0}, 0.03)));
-    return tf;
+    return boundary_boxes_tf(d);
 }
 
 TransferFunction boxes_tf() {
