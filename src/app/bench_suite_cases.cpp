@@ -52,26 +52,6 @@ std::string view_text(const View& v) {
     return buf;
 }
 
-BoxItem box(double d0, double d1, double g0, double g1, Rgb emissive, Rgb diffuse,
-            double absorptivity) {
-    BoxItem b;
-    b.density = {std::clamp(d0, 0.0, 1.0), std::clamp(d1, 0.0, 1.0)};
-    b.gradient = {g0, g1};
-    b.emissive = emissive;
-    b.diffuse = diffuse;
-    b.specular = {0.2f, 0.2f, 0.2f};
-    b.glossiness = 20;
-    b.absorptivity = absorptivity;
-    return b;
-}
-
-TfItem item(const std::string& description, BoxItem b) {
-    TfItem i;
-    i.description = description;
-    i.shape = b;
-    return i;
-}
-
 Rgb scaled(Rgb c, double s) {
     return {float(c.r * s), float(c.g * s), float(c.b * s)};
 }
@@ -108,9 +88,9 @@ TransferFunction band_tf(double center, double width) {
     TransferFunction tf;
     char name[64];
     std::snprintf(name, sizeof name, "band %.4g wide at %.4g", width, center);
-    tf.items.push_back(
-        item(name, box(center - width / 2, center + width / 2, 0, 1,
-                       scaled({0.3f, 0.24f, 0.18f}, s), scaled({0.5f, 0.45f, 0.4f}, s), 0.4 * s)));
+    tf.items.push_back(preset_box(name, center - width / 2, center + width / 2, 0, 1,
+                                  scaled({0.3f, 0.24f, 0.18f}, s), scaled({0.5f, 0.45f, 0.4f}, s),
+                                  0.4 * s));
     return tf;
 }
 

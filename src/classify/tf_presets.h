@@ -9,34 +9,37 @@
 
 namespace vvis {
 
+// A box item of the presets: density (clamped to [0, 1]) x gradient ranges, white specular
+// 0.2 with glossiness 20.
+inline TfItem preset_box(const std::string& description, double d0, double d1, double g0, double g1,
+                         Rgb emissive, Rgb diffuse, double absorptivity) {
+    BoxItem b;
+    b.density = {std::clamp(d0, 0.0, 1.0), std::clamp(d1, 0.0, 1.0)};
+    b.gradient = {g0, g1};
+    b.emissive = emissive;
+    b.diffuse = diffuse;
+    b.specular = {0.2f, 0.2f, 0.2f};
+    b.glossiness = 20;
+    b.absorptivity = absorptivity;
+    TfItem i;
+    i.description = description;
+    i.shape = b;
+    return i;
+}
+
 // A vvis-style ordered set of boxes over density x gradient around the boundary density d:
 // the boundary itself where the gradient is long (lit, dense), the material above it where
 // the gradient is short (faint, emissive), and a thin glowing shell below it. 256 x 256
 // material-table cells of three materials: the case of a TF whose table is large and whose
 // materials are few.
 inline TransferFunction boundary_boxes_tf(double d) {
-    const auto item = [](const char* description, double d0, double d1, double g0, double g1,
-                         Rgb emissive, Rgb diffuse, double absorptivity) {
-        BoxItem b;
-        b.density = {std::clamp(d0, 0.0, 1.0), std::clamp(d1, 0.0, 1.0)};
-        b.gradient = {g0, g1};
-        b.emissive = emissive;
-        b.diffuse = diffuse;
-        b.specular = {0.2f, 0.2f, 0.2f};
-        b.glossiness = 20;
-        b.absorptivity = absorptivity;
-        TfItem i;
-        i.description = description;
-        i.shape = b;
-        return i;
-    };
     TransferFunction tf;
-    tf.items.push_back(item("boundary: strong gradient", d - 0.06, d + 0.06, 0.25, 1,
-                            {0.05f, 0.05f, 0.05f}, {0.9f, 0.8f, 0.6f}, 1.5));
-    tf.items.push_back(item("inside: weak gradient", d + 0.06, 1, 0, 0.25, {0.02f, 0.04f, 0.1f},
-                            {0.1f, 0.2f, 0.5f}, 0.05));
-    tf.items.push_back(
-        item("shell below", d - 0.15, d - 0.06, 0, 1, {0.15f, 0.03f, 0.02f}, {0, 0, 0}, 0.03));
+    tf.items.push_back(preset_box("boundary: strong gradient", d - 0.06, d + 0.06, 0.25, 1,
+                                  {0.05f, 0.05f, 0.05f}, {0.9f, 0.8f, 0.6f}, 1.5));
+    tf.items.push_back(preset_box("inside: weak gradient", d + 0.06, 1, 0, 0.25,
+                                  {0.02f, 0.04f, 0.1f}, {0.1f, 0.2f, 0.5f}, 0.05));
+    tf.items.push_back(preset_box("shell below", d - 0.15, d - 0.06, 0, 1, {0.15f, 0.03f, 0.02f},
+                                  {0, 0, 0}, 0.03));
     return tf;
 }
 
