@@ -107,8 +107,8 @@ TEST(Memory, ArenaRequestsAreAlignedAndApart) {
     EXPECT_GE(arena.reserved_bytes(), total);
 }
 
-// ArenaVector: grows in its arena, keeps the arena when moved, and without an arena is an
-// ordinary vector on the heap.
+// ArenaVector: grows in its arena, keeps the arena when moved, is copied to the heap, and
+// without an arena is an ordinary vector on the heap.
 TEST(Memory, ArenaVectorsGrowMoveAndFallBackToTheHeap) {
     ChunkArena arena;
     ArenaVector<int64_t> a{ArenaAllocator<int64_t>(&arena)};
@@ -118,6 +118,9 @@ TEST(Memory, ArenaVectorsGrowMoveAndFallBackToTheHeap) {
     EXPECT_EQ(b.get_allocator().arena, &arena);
     ASSERT_EQ(b.size(), 100000u);
     for (int64_t i = 0; i < 100000; i += 997) ASSERT_EQ(b[size_t(i)], i * 3);
+    const ArenaVector<int64_t> copy = b;  // a copy lives on the heap
+    EXPECT_EQ(copy.get_allocator().arena, nullptr);
+    EXPECT_EQ(copy, b);
     ArenaVector<int32_t> heap(1000, 5);
     EXPECT_EQ(heap.get_allocator().arena, nullptr);
     heap.resize(50000, 6);

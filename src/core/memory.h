@@ -94,13 +94,14 @@ class ChunkArena {
 
 // std::vector's allocator over a ChunkArena (deallocate does nothing: the arena frees all at
 // once); without an arena (default-constructed) it is the ordinary heap. It travels with a
-// vector's move, so a vector moved from an arena-backed one keeps using that arena.
+// vector's move and swap, so a vector moved from an arena-backed one keeps using that arena;
+// a copy goes to the heap (it must not outlive the arena or share it across threads).
 template <class T>
 struct ArenaAllocator {
     using value_type = T;
     using propagate_on_container_move_assignment = std::true_type;
-    using propagate_on_container_copy_assignment = std::true_type;
     using propagate_on_container_swap = std::true_type;
+    ArenaAllocator select_on_container_copy_construction() const { return ArenaAllocator(); }
     ChunkArena* arena = nullptr;
     ArenaAllocator() = default;
     explicit ArenaAllocator(ChunkArena* a) noexcept : arena(a) {}
