@@ -104,7 +104,10 @@ TEST(Memory, ArenaRequestsAreAlignedAndApart) {
     for (size_t k = 0; k < blocks.size(); ++k)
         for (size_t i = 0; i < blocks[k].second; ++i) wrong += blocks[k].first[i] != (k & 255);
     EXPECT_EQ(wrong, 0);
+    // The requests rounded up to 16 bytes, plus at most one partly used chunk and the block
+    // of its own (under AddressSanitizer: the requests exactly).
     EXPECT_GE(arena.reserved_bytes(), total);
+    EXPECT_LE(arena.reserved_bytes(), total + 16 * blocks.size() + 4 * kMiB);
 }
 
 // ArenaVector: grows in its arena, keeps the arena when moved, is copied to the heap, and

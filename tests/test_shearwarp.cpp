@@ -423,8 +423,9 @@ void nearest_encoding_stores_materials(const Scene& scene, const SwVoxels& field
                     const SwSample& q = field.samples[size_t(
                         w * stride[e.axis] + v * stride[e.axis_v] + u * stride[e.axis_u])];
                     const float gx = q.g[0], gy = q.g[1], gz = q.g[2];
-                    const float length = std::sqrt(gx * gx + gy * gy + gz * gz) / 32767.0f;
-                    const int db = table.density_bin(float(q.density) / 65535.0f);
+                    // (The composite's own float expressions: no bin edge may flip.)
+                    const float length = std::sqrt(gx * gx + gy * gy + gz * gz) * (1.0f / 32767.0f);
+                    const int db = table.density_bin(float(q.density) * (1.0f / 65535.0f));
                     const int gb = table.gradient_bins() > 1 ? table.gradient_bin(length) : 0;
                     const int cell = e.samples[size_t(run.data + u - run.start)].density;
                     wrong += cell != gb * table.density_bins() + db;
@@ -439,8 +440,6 @@ void nearest_encoding_stores_materials(const Scene& scene, const SwVoxels& field
     EXPECT_EQ(invisible, 0);
 }
 
-// The voxel field is made once per volume and gradients: a new TF on the same gradients
-// (as the viewer's editor makes) rebuilds the encodings from it.
 // What the renderer keeps per TF (encodings, material index) goes with a TF edit and a new
 // min-opacity: its next image is a fresh renderer's, bit for bit, under 1D and 2D TFs.
 TEST(ShearWarp, AfterATransferFunctionEditTheImageIsAFreshRenderers) {
@@ -455,24 +454,31 @@ TEST(ShearWarp, AfterATransferFunctionEditTheImageIsAFreshRenderers) {
     const Scene b = prepare_scene(v, by_gradient);
     const Scene c = prepare_scene(v, ramp_tf(0.9));
     const View view = view_at(30, 20, 48);
-    ShearWarpRenderer r;  // the registry's: options from the settings
-    RenderSettings s;
     const auto same = [](const Image& x, const Image& y) {
         return x.rgba.size() == y.rgba.size() &&
                std::memcmp(x.rgba.data(), y.rgba.data(), x.rgba.size() * sizeof(float)) == 0;
     };
-    r.render(a, view, s, nullptr);
-    for (const Scene* next : {&b, &c, &b}) {
-        const Image kept = r.render(*next, view, s, nullptr);
-        EXPECT_TRUE(same(kept, ShearWarpRenderer().render(*next, view, s, nullptr)));
+    // Nearest too: its encodings store the classified cells.
+    for (Interpolation interp : {Interpolation::Linear, Interpolation::Nearest}) {
+        SCOPED_TRACE(interpolation_name(interp));
+        ShearWarpRenderer r;  // the registry's: options from the settings
+        RenderSettings s;
+        s.interpolation = interp;
+        r.render(a, view, s, nullptr);
+        for (const Scene* next : {&b, &c, &b}) {
+            const Image kept = r.render(*next, view, s, nullptr);
+            EXPECT_TRUE(same(kept, ShearWarpRenderer().render(*next, view, s, nullptr)));
+        }
+        const RenderSettings exact = s;
+        s.shearwarp.min_opacity = 0.05;  // drops the second box of by_gradient
+        const Image kept = r.render(b, view, s, nullptr);
+        EXPECT_TRUE(same(kept, ShearWarpRenderer().render(b, view, s, nullptr)));
+        EXPECT_FALSE(same(kept, ShearWarpRenderer().render(b, view, exact, nullptr)));
     }
-    s.shearwarp.min_opacity = 0.05;  // drops the second box of by_gradient
-    const Image kept = r.render(b, view, s, nullptr);
-    EXPECT_TRUE(same(kept, ShearWarpRenderer().render(b, view, s, nullptr)));
-    RenderSettings exact;
-    EXPECT_FALSE(same(kept, ShearWarpRenderer().render(b, view, exact, nullptr)));
 }
 
+// The voxel field is made once per volume and gradients: a new TF on the same gradients
+// (as the viewer's editor makes) rebuilds the encodings from it.
 TEST(ShearWarp, VoxelFieldOutlivesTransferFunctionChanges) {
     const Volume v = make_marschner_lobb(24);
     const Scene a = prepare_scene(v, ramp_tf(0.5));

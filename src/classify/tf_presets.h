@@ -29,8 +29,8 @@ inline TfItem preset_box(const std::string& description, double d0, double d1, d
 
 // A vvis-style ordered set of boxes over density x gradient around the boundary density d:
 // the boundary itself where the gradient is long (lit, dense), the material above it where
-// the gradient is short (faint, emissive), and a thin glowing shell below it. 256 x 256
-// material-table cells of three materials: the case of a TF whose table is large and whose
+// the gradient is short (faint, emissive), and a thin glowing shell below it: for 8-bit data
+// 256 x 256 material-table cells of three materials, a TF whose table is large and whose
 // materials are few.
 inline TransferFunction boundary_boxes_tf(double d) {
     TransferFunction tf;

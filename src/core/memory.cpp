@@ -197,20 +197,21 @@ ChunkArena::~ChunkArena() {
 }
 
 void* ChunkArena::allocate(size_t bytes) {
-    bytes = (bytes + 15) / 16 * 16;
-    if (bytes == 0) bytes = 16;
-    // Under AddressSanitizer every request is a block of its own, so that it still sees
-    // the bounds of each array.
-    if (!VVIS_BLOCK_CACHE) {
-        chunks_.push_back({static_cast<char*>(allocate_large(bytes)), bytes});
-        used_ = bytes;  // (never bumped into)
+    if (bytes > size_t(-1) - kArenaChunk) throw std::bad_alloc();
+    std::lock_guard<std::mutex> lock(mutex_);
+    chunks_.reserve(chunks_.size() + 1);  // so that no block is lost if this throws
+    if (!VVIS_BLOCK_CACHE) {              // AddressSanitizer: a block of its own, of the exact size
+        chunks_.push_back({static_cast<char*>(allocate_large(std::max<size_t>(bytes, 1))),
+                           std::max<size_t>(bytes, 1)});
+        used_ = chunks_.back().size;  // (never bumped into)
         return chunks_.back().data;
     }
+    bytes = std::max<size_t>((bytes + 15) / 16 * 16, 16);
     if (chunks_.empty() || chunks_.back().size - used_ < bytes) {
         // A request over half a chunk gets a block of its own, kept before the last
         // chunk so that the last chunk's free room stays usable.
         if (bytes > kArenaChunk / 2) {
-            Chunk own{static_cast<char*>(allocate_large(bytes)), bytes};
+            const Chunk own{static_cast<char*>(allocate_large(bytes)), bytes};
             chunks_.insert(chunks_.empty() ? chunks_.end() : chunks_.end() - 1, own);
             if (chunks_.size() == 1) used_ = bytes;  // the only chunk: full
             return own.data;
@@ -223,7 +224,20 @@ void* ChunkArena::allocate(size_t bytes) {
     return p;
 }
 
+void ChunkArena::deallocate(void* p) {
+    if (VVIS_BLOCK_CACHE || !p) return;
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (size_t i = chunks_.size(); i-- > 0;) {
+        if (chunks_[i].data == p) {
+            free_large(chunks_[i].data, chunks_[i].size);
+            chunks_.erase(chunks_.begin() + ptrdiff_t(i));
+            return;
+        }
+    }
+}
+
 size_t ChunkArena::reserved_bytes() const {
+    std::lock_guard<std::mutex> lock(mutex_);
     size_t n = 0;
     for (const Chunk& c : chunks_) n += c.size;
     return n;

@@ -14,6 +14,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <mutex>
 #include <new>
 #include <type_traits>
 #include <utility>
@@ -72,8 +73,11 @@ using LargeVector = std::vector<T, LargeAllocator<T>>;
 // encodings' per-slice runs and row starts) from 2 MiB chunks of allocate_large, that is
 // from huge pages and from the freed blocks kept for reuse. From the C heap instead, a cold
 // build faulted those arrays in 4 KiB page by page (~12 us a page on these machines: ~1 ms
-// of the bundled sample's 3.3 ms axis). Nothing is freed before the arena dies. Not
-// thread-safe: one arena per thread.
+// of the bundled sample's 3.3 ms axis). Nothing is freed before the arena dies, except
+// under AddressSanitizer, where every request is a block of its own (exact size, freed by
+// deallocate) so that it still sees each array's bounds and uses after free. Thread-safe
+// (a mutex: the encodings' builds allocate twice per slice), so that the threads of a
+// build share chunks instead of taking one each.
 class ChunkArena {
   public:
     ChunkArena() = default;
@@ -81,6 +85,7 @@ class ChunkArena {
     ChunkArena& operator=(const ChunkArena&) = delete;
     ~ChunkArena();
     void* allocate(size_t bytes);  // aligned to 16 bytes
+    void deallocate(void* p);      // (under AddressSanitizer only: else nothing)
     size_t reserved_bytes() const;
 
   private:
@@ -88,14 +93,16 @@ class ChunkArena {
         char* data;
         size_t size;
     };
+    mutable std::mutex mutex_;
     std::vector<Chunk> chunks_;
     size_t used_ = 0;  // in the last chunk
 };
 
-// std::vector's allocator over a ChunkArena (deallocate does nothing: the arena frees all at
-// once); without an arena (default-constructed) it is the ordinary heap. It travels with a
-// vector's move and swap, so a vector moved from an arena-backed one keeps using that arena;
-// a copy goes to the heap (it must not outlive the arena or share it across threads).
+// std::vector's allocator over a ChunkArena (deallocate does nothing but under
+// AddressSanitizer: the arena frees all at once); without an arena (default-constructed) it is the
+// ordinary heap. It travels with a vector's move and swap, so a vector moved from an arena-backed
+// one keeps using that arena; a copy goes to the heap (it must not outlive the arena or share it
+// across threads).
 template <class T>
 struct ArenaAllocator {
     using value_type = T;
@@ -114,7 +121,10 @@ struct ArenaAllocator {
                                      : ::operator new(n * sizeof(T)));
     }
     void deallocate(T* p, size_t) noexcept {
-        if (!arena) ::operator delete(p);
+        if (arena)
+            arena->deallocate(p);
+        else
+            ::operator delete(p);
     }
     template <class U>
     bool operator==(const ArenaAllocator<U>& o) const noexcept {

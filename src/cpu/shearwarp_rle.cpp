@@ -8,7 +8,6 @@
 #include "cpu/shearwarp_rle.h"
 
 #include <tbb/blocked_range.h>
-#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -488,12 +487,11 @@ ShearWarpEncoding build_shearwarp_encoding(const Scene& scene, int axis, bool li
                     voxel_field->x_major.size() == size_t(volume.dims().count()) * sizeof(T)
                 ? reinterpret_cast<const T*>(voxel_field->x_major.data())
                 : nullptr;
-        // Pass 1: runs and sample counts per slice, their arrays in one arena per thread.
-        tbb::enumerable_thread_specific<std::unique_ptr<ChunkArena>> arenas;
+        // Pass 1: runs and sample counts per slice, their arrays in the encoding's arena.
+        e.arena = std::make_unique<ChunkArena>();
+        ChunkArena* arena = e.arena.get();
         tbb::parallel_for(
             tbb::blocked_range<int>(0, groups), [&](const tbb::blocked_range<int>& r) {
-                std::unique_ptr<ChunkArena>& arena = arenas.local();
-                if (!arena) arena = std::make_unique<ChunkArena>();
                 std::vector<Plane> planes(static_cast<size_t>(group));
                 std::vector<T> columns(2 *
                                        size_t(e.nu));  // ValueKeep's scratch (one row at a time)
@@ -511,22 +509,20 @@ ShearWarpEncoding build_shearwarp_encoding(const Scene& scene, int axis, bool li
                                 x_major ? 1 : su, x_major ? size_t(e.nu) : sv, values.bin.data(),
                                 values.first_relevant.data(), values.relevant.data(), &values,
                                 columns.data(), columns.data() + e.nu});
-                        plan_slices(e, keeps.data(), planes.data(), slices, n, arena.get());
+                        plan_slices(e, keeps.data(), planes.data(), slices, n, arena);
                     } else {
                         std::vector<GatherKeep<T>> keeps;
                         for (int w = w0; w < w0 + n; ++w)
                             keeps.push_back(GatherKeep<T>{volume, table, quantiser, field, e,
                                                           relevance, by_gradient, w,
                                                           &planes[size_t(w - w0)]});
-                        plan_slices(e, keeps.data(), planes.data(), slices, n, arena.get());
+                        plan_slices(e, keeps.data(), planes.data(), slices, n, arena);
                     }
                     for (int g = 0; g < n; ++g)
                         for (const SwRun& run : slices[g].runs) count += run.length;
                 }
                 encoded += count;
             });
-        for (std::unique_ptr<ChunkArena>& a : arenas)
-            if (a) e.arenas.push_back(std::move(a));
         std::vector<int64_t> first(size_t(e.nw) + 1, 0);
         for (int w = 0; w < e.nw; ++w)
             first[size_t(w) + 1] = first[size_t(w)] + e.slices[size_t(w)].sample_count;

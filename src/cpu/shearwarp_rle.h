@@ -31,7 +31,7 @@
 namespace vvis {
 
 struct SwSample {
-    uint16_t density;  // round(density * 65535) (ShearWarpEncoding::stored_materials: the material)
+    uint16_t density;  // round(density * 65535); stored_materials: the material-table cell
     int16_t g[3];      // world gradient / max gradient length * 32767
 };
 
@@ -51,7 +51,7 @@ struct SwRun {
     int64_t data = 0;  // first sample in the encoding's samples
 };
 
-// A slice's arrays come from the encoding's arenas (core/memory.h: ChunkArena).
+// A slice's arrays come from the encoding's arena (core/memory.h: ChunkArena).
 struct SwSlice {
     ArenaVector<int32_t> row_begin;  // runs of row r: runs[row_begin[r] .. row_begin[r+1])
     ArenaVector<SwRun> runs;
@@ -82,7 +82,7 @@ class SwRelevance {
     std::vector<int32_t> sat_;  // (nd+1) x (ng+1)
 };
 
-// Move-only: the slices' arrays live in its arenas.
+// Move-only: the slices' arrays live in its arena.
 struct ShearWarpEncoding {
     ShearWarpEncoding() = default;
     ShearWarpEncoding(ShearWarpEncoding&&) = default;
@@ -94,8 +94,8 @@ struct ShearWarpEncoding {
     int nu = 0, nv = 0, nw = 0;            // voxels along u, v, w
     bool linear = true;
     bool gradients = false;  // g[] filled in
-    // Declared before the slices, so that they go after them.
-    std::vector<std::unique_ptr<ChunkArena>> arenas;
+    // Declared before the slices, so that it goes after them.
+    std::unique_ptr<ChunkArena> arena;
     std::vector<SwSlice> slices;  // nw
     // Every slice's samples, slice after slice, in one buffer on huge pages: as separate
     // vectors per slice, a build spent most of its time in page faults (4 KiB pages here

@@ -24,7 +24,7 @@ namespace sw_composite {
 // Per TF and min-opacity (the renderer keeps it with the encodings): the relevant cells of
 // the material table and their distinct materials, so that a view's tables cost what the TF
 // has, not what the table has. A TF of a few boxes over density x gradient is 65536 cells
-// and a handful of materials: tables per cell took ~1.8 ms of each 3 ms frame of the
+// (8-bit data) and a handful of materials: tables per cell took ~1.8 ms of each 3 ms frame of the
 // bundled sample under such a TF.
 struct SwMaterials {
     std::vector<uint32_t> id;      // per cell: 0 not relevant, else 1 + its index in distinct
@@ -39,6 +39,7 @@ inline SwMaterials sw_materials(const MaterialTable& table, const SwRelevance& r
     m.visible.assign(cells, 0);
     // Materials as their bits (exact equality; a -0 beside a 0 merely stays apart).
     typedef std::array<uint32_t, 11> Key;
+    static_assert(sizeof(Material) == 11 * sizeof(float), "the key holds every field");
     const auto key = [](const Material& x) {
         const float f[11] = {x.tau,        x.emission.r, x.emission.g, x.emission.b,
                              x.diffuse.r,  x.diffuse.g,  x.diffuse.b,  x.specular.r,
@@ -163,8 +164,8 @@ inline int next_open(int* next, int x) {
     return root;
 }
 
-// The per-view material of a sample: density in [0, 1], gg the squared quantised gradient
-// (g / max * 32767).
+// The material-table cell of a sample (sw_material_index): density in [0, 1], gg the squared
+// quantised gradient (g / max * 32767).
 inline int material_index(const CompositeContext& c, float density, float gg) {
     return sw_material_index(*c.table, c.by_gradient, density, gg);
 }

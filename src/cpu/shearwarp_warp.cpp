@@ -27,7 +27,6 @@ constexpr double kTapMargin = 1e-6;
 typedef float v4f __attribute__((vector_size(16)));
 // The two taps of one intermediate row that a pixel reads, side by side (AVX: one register).
 typedef float v8f __attribute__((vector_size(32)));
-typedef int32_t v8i __attribute__((vector_size(32)));
 typedef int32_t v4i __attribute__((vector_size(16)));
 typedef double v4d __attribute__((vector_size(32)));
 typedef int64_t v4l __attribute__((vector_size(32)));
@@ -316,14 +315,10 @@ VVIS_CPU_CLONES __attribute__((flatten)) void warp_rows(const WarpRows& a, int r
             fy = fy < zero ? zero : fy;
             const v4f w00 = (1 - fx) * (1 - fy), w10 = fx * (1 - fy), w01 = (1 - fx) * fy,
                       w11 = fx * fy;
-            // Pixel k's weights: lanes k and 4 + k of these, spread over the halves.
-            const v8f row0 = __builtin_shufflevector(w00, w10, 0, 1, 2, 3, 4, 5, 6, 7);
-            const v8f row1 = __builtin_shufflevector(w01, w11, 0, 1, 2, 3, 4, 5, 6, 7);
             for (int k = 0; k < 4; ++k) {
-                const v8i spread = {k, k, k, k, k + 4, k + 4, k + 4, k + 4};
                 const float* p0 = in + 4 * ptrdiff_t(idx[k]);
-                const v8f w0 = __builtin_shuffle(row0, spread),
-                          w1 = __builtin_shuffle(row1, spread);
+                const v8f w0 = {w00[k], w00[k], w00[k], w00[k], w10[k], w10[k], w10[k], w10[k]};
+                const v8f w1 = {w01[k], w01[k], w01[k], w01[k], w11[k], w11[k], w11[k], w11[k]};
                 const v4f r = bilinear(p0, p0 + 4 * size_t(W), w0, w1);
                 std::memcpy(out + 4 * size_t(px + k), &r, sizeof r);
             }
