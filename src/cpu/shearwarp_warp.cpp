@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <type_traits>
 
 #include "core/cpu_dispatch.h"
 #include "core/memory.h"
@@ -315,13 +316,24 @@ VVIS_CPU_CLONES __attribute__((flatten)) void warp_rows(const WarpRows& a, int r
             fy = fy < zero ? zero : fy;
             const v4f w00 = (1 - fx) * (1 - fy), w10 = fx * (1 - fy), w01 = (1 - fx) * fy,
                       w11 = fx * fy;
-            for (int k = 0; k < 4; ++k) {
-                const float* p0 = in + 4 * ptrdiff_t(idx[k]);
-                const v8f w0 = {w00[k], w00[k], w00[k], w00[k], w10[k], w10[k], w10[k], w10[k]};
-                const v8f w1 = {w01[k], w01[k], w01[k], w01[k], w11[k], w11[k], w11[k], w11[k]};
+            // Pixel k's weights: lanes k and 4 + k of these, spread over the halves by a
+            // shuffle (built lane by lane instead, the warp took 0.48 -> 0.65 ms on ML).
+            const v8f row0 = __builtin_shufflevector(w00, w10, 0, 1, 2, 3, 4, 5, 6, 7);
+            const v8f row1 = __builtin_shufflevector(w01, w11, 0, 1, 2, 3, 4, 5, 6, 7);
+            const auto pixel = [&](auto k) {
+                constexpr int K = decltype(k)::value;
+                const float* p0 = in + 4 * ptrdiff_t(idx[K]);
+                const v8f w0 =
+                    __builtin_shufflevector(row0, row0, K, K, K, K, K + 4, K + 4, K + 4, K + 4);
+                const v8f w1 =
+                    __builtin_shufflevector(row1, row1, K, K, K, K, K + 4, K + 4, K + 4, K + 4);
                 const v4f r = bilinear(p0, p0 + 4 * size_t(W), w0, w1);
-                std::memcpy(out + 4 * size_t(px + k), &r, sizeof r);
-            }
+                std::memcpy(out + 4 * size_t(px + K), &r, sizeof r);
+            };
+            pixel(std::integral_constant<int, 0>{});
+            pixel(std::integral_constant<int, 1>{});
+            pixel(std::integral_constant<int, 2>{});
+            pixel(std::integral_constant<int, 3>{});
         }
         for (; px <= last; ++px) one(px);
     }
