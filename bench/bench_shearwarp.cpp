@@ -17,8 +17,9 @@
 // linear/nearest x intermediate scale 1/2/3 x threads 1/2 (plus VolPack's minimum voxel
 // opacity 0.05 at scale 1): RLE build ms (median of 3 cold builds of the one axis the first
 // view needs, on fresh pages: release_cached_blocks and malloc_trim first; the voxel field
-// they copy from, made once per volume and gradients, is timed apart, as VolPack's raw voxels
-// are not in its setup either), the rebuild after a TF edit (median of 3: the encodings
+// they copy from, made once per volume and gradients, and under a TF with gradient bins its
+// bins, made once per volume and table size, are timed apart, as VolPack's raw voxels are not
+// in its setup either), the rebuild after a TF edit (median of 3: the encodings
 // dropped, their blocks reused, core/memory.h), the cold build of all three axes, median
 // over R runs of the mean frame ms, PSNR, fraction of voxels processed (samples / voxels). VolPack
 // rows (when CMake found it, bench/peers/volpack_peer.h): the same scene, TF (classify's tables),
@@ -414,11 +415,12 @@ int main(int argc, char** argv) {
                 RenderStats st;
                 const Image first = r.render(c.scene, view_at(0), s, &st);
                 const double voxels_ms = r.last_frame().voxels_ms;
-                const double voxels_mb =
-                    r.voxel_field() ? double(r.voxel_field()->samples.size() * sizeof(SwSample) +
-                                             r.voxel_field()->x_major.size()) /
-                                          1e6
-                                    : 0.0;
+                double voxels_mb =
+                    (r.voxel_field() ? double(r.voxel_field()->samples.size() * sizeof(SwSample) +
+                                              r.voxel_field()->x_major.size())
+                                     : 0.0) +
+                    (r.bin_field() ? double(r.bin_field()->bins.size() * sizeof(uint16_t)) : 0.0);
+                voxels_mb /= 1e6;
                 Row row;
                 row.renderer = cfg.min_opacity > 0 ? "shearwarp min-opacity 0.05" : "shearwarp";
                 row.options = so;
@@ -509,8 +511,9 @@ int main(int argc, char** argv) {
                                   "%s: shearwarp %s/1/%d thread%s: mean frame %.2f ms = tables "
                                   "%.2f + composite %.2f + warp %.2f + other %.2f ms; %.0f "
                                   "samples/frame, %.0f ns of composite per sample; RLE of the 3 "
-                                  "axes %.1f MB; voxel field %.1f ms, %.1f MB (once per volume, "
-                                  "not in setup, as VolPack's raw voxels)",
+                                  "axes %.1f MB; voxel field (with its bins under a 2D TF) %.1f "
+                                  "ms, %.1f MB (once per volume, not in setup, as VolPack's raw "
+                                  "voxels)",
                                   c.name.c_str(), row.interp.c_str(), threads,
                                   threads > 1 ? "s" : "", total_ms / n, setup_ms / n,
                                   composite_ms / n, warp_ms / n,

@@ -347,7 +347,27 @@ TEST(ShearWarp, VoxelFieldGivesTheSameEncodings) {
     voxel_field_encodings_agree(signed_marschner_lobb(19));  // int16 from -16384
 }
 
-// Encodings built with and without the voxel field are the same, bit for bit.
+// Two encodings of the same axis and mode are the same, bit for bit.
+void expect_same_encodings(const ShearWarpEncoding& a, const ShearWarpEncoding& b) {
+    EXPECT_EQ(a.encoded, b.encoded);
+    ASSERT_EQ(a.samples.size(), b.samples.size());
+    EXPECT_EQ(std::memcmp(a.samples.data(), b.samples.data(), a.samples.size() * sizeof(SwSample)),
+              0);
+    ASSERT_EQ(a.slices.size(), b.slices.size());
+    for (size_t w = 0; w < a.slices.size(); ++w) {
+        const SwSlice &sa = a.slices[w], &sb = b.slices[w];
+        ASSERT_EQ(sa.row_begin, sb.row_begin);
+        ASSERT_EQ(sa.runs.size(), sb.runs.size());
+        for (size_t k = 0; k < sa.runs.size(); ++k) {
+            EXPECT_EQ(sa.runs[k].start, sb.runs[k].start);
+            EXPECT_EQ(sa.runs[k].length, sb.runs[k].length);
+            EXPECT_EQ(sa.runs[k].data, sb.runs[k].data);
+        }
+    }
+}
+
+// Encodings built with and without the voxel field (and, under a TF with gradient bins, the
+// bin field) are the same, bit for bit.
 void voxel_field_encodings_agree(const Volume& v) {
     SCOPED_TRACE(std::to_string(v.dims().x) + "x" + std::to_string(v.dims().y) + "x" +
                  std::to_string(v.dims().z));
@@ -374,30 +394,24 @@ void voxel_field_encodings_agree(const Volume& v) {
                 wrong += q.g[a] != std::lround(std::clamp(c[a], -32767.0, 32767.0));
         }
         EXPECT_EQ(wrong, 0);
+        // Under the TF with gradient bins also from the bin field (pass 1 reads its bins).
+        const MaterialTable& table = scene.classification->materials();
+        const SwBins bins = build_shearwarp_bins(v, field, table);
+        ASSERT_EQ(bins.bins.size(), 2 * field.samples.size());
+        EXPECT_EQ(bins.density_bins, table.density_bins());
+        EXPECT_EQ(bins.gradient_bins, table.gradient_bins());
         for (int axis = 0; axis < 3; ++axis) {
             for (bool linear : {false, true}) {
                 const ShearWarpEncoding a = build_shearwarp_encoding(scene, axis, linear, 0);
                 const ShearWarpEncoding b =
                     build_shearwarp_encoding(scene, axis, linear, 0, &field);
+                const ShearWarpEncoding c =
+                    build_shearwarp_encoding(scene, axis, linear, 0, &field, &bins);
                 SCOPED_TRACE(std::string("axis ") + std::to_string(axis) +
                              (linear ? " linear" : " nearest"));
                 EXPECT_GT(a.encoded, 0);
-                EXPECT_EQ(a.encoded, b.encoded);
-                ASSERT_EQ(a.samples.size(), b.samples.size());
-                EXPECT_EQ(std::memcmp(a.samples.data(), b.samples.data(),
-                                      a.samples.size() * sizeof(SwSample)),
-                          0);
-                ASSERT_EQ(a.slices.size(), b.slices.size());
-                for (size_t w = 0; w < a.slices.size(); ++w) {
-                    const SwSlice &sa = a.slices[w], &sb = b.slices[w];
-                    ASSERT_EQ(sa.row_begin, sb.row_begin);
-                    ASSERT_EQ(sa.runs.size(), sb.runs.size());
-                    for (size_t k = 0; k < sa.runs.size(); ++k) {
-                        EXPECT_EQ(sa.runs[k].start, sb.runs[k].start);
-                        EXPECT_EQ(sa.runs[k].length, sb.runs[k].length);
-                        EXPECT_EQ(sa.runs[k].data, sb.runs[k].data);
-                    }
-                }
+                expect_same_encodings(a, b);
+                expect_same_encodings(a, c);
                 if (!linear) nearest_encoding_stores_materials(scene, field, b);
             }
         }

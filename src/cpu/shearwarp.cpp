@@ -412,10 +412,27 @@ std::shared_ptr<const ShearWarpEncoding> ShearWarpRenderer::encoding(const Scene
     std::shared_ptr<const ShearWarpEncoding>& slot = cache_[axis][linear ? 1 : 0];
     if (built) *built = !slot;
     voxels_ms_ = 0;
-    if (!slot)
-        slot = std::make_shared<const ShearWarpEncoding>(build_shearwarp_encoding(
-            scene, axis, linear, options_.min_opacity, voxel_field_for(scene)));
+    if (!slot) {
+        const SwVoxels* field = voxel_field_for(scene);
+        slot = std::make_shared<const ShearWarpEncoding>(
+            build_shearwarp_encoding(scene, axis, linear, options_.min_opacity, field,
+                                     field ? bins_for(scene, *field) : nullptr));
+    }
     return slot;
+}
+
+const SwBins* ShearWarpRenderer::bins_for(const Scene& scene, const SwVoxels& field) {
+    const MaterialTable& table = scene.classification->materials();
+    if (table.gradient_bins() <= 1) return nullptr;  // planned from the stored values
+    if (bins_ && bins_->density_bins == table.density_bins() &&
+        bins_->gradient_bins == table.gradient_bins())
+        return bins_.get();
+    bins_.reset();
+    const uint64_t bytes = uint64_t(scene.volume->dims().count()) * 2 * sizeof(uint16_t);
+    if (bytes > available_memory_bytes() / 8) return nullptr;
+    bins_ = std::make_shared<const SwBins>(build_shearwarp_bins(*scene.volume, field, table));
+    voxels_ms_ += bins_->build_ms;
+    return bins_.get();
 }
 
 const SwVoxels* ShearWarpRenderer::voxel_field_for(const Scene& scene) {
@@ -424,6 +441,7 @@ const SwVoxels* ShearWarpRenderer::voxel_field_for(const Scene& scene) {
                       voxels_gradients_.lock() == scene.gradients;
     if (same) return voxels_.get();
     voxels_.reset();
+    bins_.reset();  // made from the field
     // Without gradients the encodings read the voxels through a LUT (8/16 bit) about as
     // fast as a copy; with them, quantising the float gradients is most of a build.
     const uint64_t bytes = uint64_t(scene.volume->dims().count()) * (sizeof(SwSample) + 2);

@@ -68,7 +68,7 @@ struct ShearWarpFrame {
     int intermediate_width = 0, intermediate_height = 0;
     bool rle_built = false;  // built this frame (not from the cache)
     double rle_build_ms = 0, composite_ms = 0, warp_ms = 0;
-    double voxels_ms = 0;  // the voxel field (shearwarp_rle.h SwVoxels), when built this frame
+    double voxels_ms = 0;  // the voxel field and its bins (shearwarp_rle.h), when built this frame
     int64_t voxels = 0;    // in the volume
     int64_t samples = 0;   // composited
     int64_t encoded = 0;   // samples in runs (cells or voxels)
@@ -79,6 +79,7 @@ struct ShearWarpFrame {
 
 struct ShearWarpEncoding;  // shearwarp_rle.h
 struct SwVoxels;           // shearwarp_rle.h
+struct SwBins;             // shearwarp_rle.h
 namespace sw_composite {
 struct SwMaterials;  // shearwarp_shade.h
 }
@@ -106,6 +107,8 @@ class ShearWarpRenderer : public Renderer {
     // The voxel field the encodings were built from (null: none, as without gradients or
     // where 10 bytes per voxel would take more than a quarter of the available memory).
     std::shared_ptr<const SwVoxels> voxel_field() const { return voxels_; }
+    // Its bins for the last TF with gradient bins (null: none yet, or dropped with the field).
+    std::shared_ptr<const SwBins> bin_field() const { return bins_; }
 
   private:
     ShearWarpOptions options_;
@@ -126,8 +129,11 @@ class ShearWarpRenderer : public Renderer {
     std::shared_ptr<const SwVoxels> voxels_;
     const void* voxels_volume_ = nullptr;
     std::weak_ptr<const GradientField> voxels_gradients_;
-    double voxels_ms_ = 0;  // built by the last encoding() call
+    // The voxel field's bins for a table size (TFs with gradient bins), dropped with it.
+    std::shared_ptr<const SwBins> bins_;
+    double voxels_ms_ = 0;  // built by the last encoding() call (the field and the bins)
     const SwVoxels* voxel_field_for(const Scene& scene);
+    const SwBins* bins_for(const Scene& scene, const SwVoxels& field);
 };
 
 }  // namespace vvis

@@ -36,6 +36,14 @@ inline void quantise_gradient(const float3& g, double inv_gmax, SwSample* s) {
     }
 }
 
+// The material-table gradient bin of a quantised sample (its gradient g / max * 32767): the
+// one definition for planning the runs (shearwarp_rle.cpp) and for the bin field (SwBins).
+inline uint16_t gradient_bin_of(const MaterialTable& table, const SwSample& s) {
+    const float gx = s.g[0], gy = s.g[1], gz = s.g[2];
+    const float length = std::sqrt(gx * gx + gy * gy + gz * gz) * (1.0f / 32767.0f);
+    return uint16_t(table.gradient_bin(length));
+}
+
 // Per stored value of 8- and 16-bit data: the quantised density and its density bin, so
 // each voxel costs one lookup (the same values as computing them per voxel).
 struct DensityLut {

@@ -73,10 +73,11 @@ struct Plane {
 // Rows [v_begin, v_end] of a slice's bins (pass 1; the two-row plane is sized at row 0), each
 // at row v % 2 of the plane: the density bin through the LUT where there is one, else from
 // the quantised density; gradient bins, where the TF has them, from the quantised gradient.
-// Both from the voxel field where there is one (the same values).
+// Both from the voxel field where there is one, or straight from its bin field (SwBins, TFs
+// with gradient bins only): the same values.
 template <class T>
 inline void gather_rows(const Volume& volume, const MaterialTable& table,
-                        const Quantiser<T>& quantiser, const SwSample* field,
+                        const Quantiser<T>& quantiser, const SwSample* field, const uint16_t* bins,
                         const ShearWarpEncoding& e, int64_t w, int v_begin, int v_end,
                         Plane* plane) {
     const Dims d = volume.dims();
@@ -99,6 +100,11 @@ inline void gather_rows(const Volume& volume, const MaterialTable& table,
                 plane->density_bin[at] = quantiser.lut->bin[lut_key(quantiser.voxels[idx])];
                 continue;
             }
+            if (bins) {  // (with gradient bins only) the bin field's, the same values
+                plane->density_bin[at] = bins[2 * idx];
+                plane->gradient_bin[at] = bins[2 * idx + 1];
+                continue;
+            }
             SwSample s{};
             if (field)
                 s = field[idx];
@@ -110,9 +116,7 @@ inline void gather_rows(const Volume& volume, const MaterialTable& table,
                 lut ? quantiser.lut->bin[lut_key(quantiser.voxels[idx])]
                     : uint16_t(table.density_bin(float(s.density) * (1.0f / 65535.0f)));
             if (!by_gradient) continue;  // gradient bins all 0: not stored
-            const float gx = s.g[0], gy = s.g[1], gz = s.g[2];
-            const float length = std::sqrt(gx * gx + gy * gy + gz * gz) * (1.0f / 32767.0f);
-            plane->gradient_bin[at] = uint16_t(table.gradient_bin(length));
+            plane->gradient_bin[at] = sw_quantise::gradient_bin_of(table, s);
         }
     }
 }
@@ -240,13 +244,14 @@ struct GatherKeep {
     const MaterialTable& table;
     const Quantiser<T>& quantiser;
     const SwSample* field;
+    const uint16_t* bins;  // SwBins::bins, or null
     const ShearWarpEncoding& e;
     const SwRelevance& relevance;
     bool by_gradient;
     int64_t w;
     Plane* plane;
     void operator()(int v, uint8_t* keep) const {
-        gather_rows(volume, table, quantiser, field, e, w, v == 0 ? 0 : v + 1, v + 1, plane);
+        gather_rows(volume, table, quantiser, field, bins, e, w, v == 0 ? 0 : v + 1, v + 1, plane);
         BinKeep{e, relevance, by_gradient, *plane}(v, keep);
     }
 };
@@ -448,7 +453,8 @@ VVIS_CPU_CLONES __attribute__((flatten)) void fill_slices(ShearWarpEncoding& e,
 
 // ---- [build] ----
 ShearWarpEncoding build_shearwarp_encoding(const Scene& scene, int axis, bool linear,
-                                           double min_opacity, const SwVoxels* voxel_field) {
+                                           double min_opacity, const SwVoxels* voxel_field,
+                                           const SwBins* bin_field) {
     const auto start = std::chrono::steady_clock::now();
     const Volume& volume = *scene.volume;
     const MaterialTable& table = scene.classification->materials();
@@ -468,6 +474,12 @@ ShearWarpEncoding build_shearwarp_encoding(const Scene& scene, int axis, bool li
         voxel_field && voxel_field->samples.size() == size_t(volume.dims().count())
             ? voxel_field->samples.data()
             : nullptr;
+    const uint16_t* bins = field && by_gradient && bin_field &&
+                                   bin_field->density_bins == table.density_bins() &&
+                                   bin_field->gradient_bins == table.gradient_bins() &&
+                                   bin_field->bins.size() == 2 * size_t(volume.dims().count())
+                               ? bin_field->bins.data()
+                               : nullptr;
     std::atomic<int64_t> encoded{0};
     visit_voxels(volume, [&](const auto* voxels) {
         using T = std::remove_cv_t<std::remove_pointer_t<decltype(voxels)>>;
@@ -513,7 +525,7 @@ ShearWarpEncoding build_shearwarp_encoding(const Scene& scene, int axis, bool li
                     } else {
                         std::vector<GatherKeep<T>> keeps;
                         for (int w = w0; w < w0 + n; ++w)
-                            keeps.push_back(GatherKeep<T>{volume, table, quantiser, field, e,
+                            keeps.push_back(GatherKeep<T>{volume, table, quantiser, field, bins, e,
                                                           relevance, by_gradient, w,
                                                           &planes[size_t(w - w0)]});
                         plan_slices(e, keeps.data(), planes.data(), slices, n, arena);

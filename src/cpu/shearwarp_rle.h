@@ -128,6 +128,21 @@ struct SwVoxels {
 };
 SwVoxels build_shearwarp_voxels(const Volume& volume, const GradientField* gradients);
 
+// Per voxel (x fastest) its density and gradient bins in a material table of
+// density_bins x gradient_bins cells, side by side (bins[2 i], bins[2 i + 1]): what planning
+// the runs under a TF with gradient bins reads (pass 1). The bins depend on the volume, its
+// gradients and the table's size, not on the TF's materials, so after a TF edit the runs are
+// planned from 4 bytes per voxel instead of each voxel's gradient length again (the bundled
+// sample under two boxes over density x gradient: pass 1 was ~90 % of an encoding's build).
+struct SwBins {
+    int density_bins = 0, gradient_bins = 0;
+    LargeVector<uint16_t> bins;
+    double build_ms = 0;
+};
+// From the voxel field of the same volume (and gradients).
+SwBins build_shearwarp_bins(const Volume& volume, const SwVoxels& field,
+                            const MaterialTable& table);
+
 // Builds the encoding for one axis (parallel over slices; the result does not depend on
 // the thread count). 8- and 16-bit data go through a per-value table of quantised density
 // and density bin; where the TF ignores the gradient length, gradients are quantised only
@@ -136,9 +151,12 @@ SwVoxels build_shearwarp_voxels(const Volume& volume, const GradientField* gradi
 // With voxel_field (built from scene's volume and gradients), the samples are copied from
 // it (and gradient bins read from it); the encoding is the same either way. 8- and 16-bit
 // data under a TF without gradient bins are planned straight from the stored values.
+// With bins as well (built from that field for this table's size; ignored otherwise), pass 1
+// reads the bins from them; the encoding is again the same.
 ShearWarpEncoding build_shearwarp_encoding(const Scene& scene, int axis, bool linear,
                                            double min_opacity,
-                                           const SwVoxels* voxel_field = nullptr);
+                                           const SwVoxels* voxel_field = nullptr,
+                                           const SwBins* bins = nullptr);
 
 // The in-slice axes of a principal axis: x -> (y, z), y -> (x, z), z -> (x, y).
 inline void shearwarp_slice_axes(int axis, int* u, int* v) {

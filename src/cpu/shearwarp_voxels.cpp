@@ -1,6 +1,6 @@
 // The shear-warp renderer's voxel field (shearwarp_rle.h, SwVoxels): the volume's voxels as
 // quantised samples, made once per volume and gradients, and for 8- and 16-bit data an
-// x-major copy of the stored values.
+// x-major copy of the stored values; and from it the bin field (SwBins), once per table size.
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -27,7 +27,47 @@ VVIS_CPU_CLONES __attribute__((flatten)) void quantise_voxels(const Quantiser<T>
     for (size_t i = b; i != e; ++i) out[i] = quantiser.at(i);
 }
 
+// The bin field's voxels [b, e): as pass 1 of an encoding's build bins them from the voxel
+// field (gather_rows, shearwarp_rle.cpp): the density bin through the LUT for 8- and 16-bit
+// data, else from the quantised density; the gradient bin from the quantised gradient.
+template <class T>
+VVIS_CPU_CLONES __attribute__((flatten)) void bin_voxels(const MaterialTable& table,
+                                                         const DensityLut& lut, const T* voxels,
+                                                         const SwSample* samples, size_t b,
+                                                         size_t e, uint16_t* out) {
+    const bool by_lut = !lut.bin.empty();
+    for (size_t i = b; i != e; ++i) {
+        const SwSample& s = samples[i];
+        out[2 * i] = by_lut ? lut.bin[sw_quantise::lut_key(voxels[i])]
+                            : uint16_t(table.density_bin(float(s.density) * (1.0f / 65535.0f)));
+        out[2 * i + 1] = sw_quantise::gradient_bin_of(table, s);
+    }
+}
+
 }  // namespace
+
+SwBins build_shearwarp_bins(const Volume& volume, const SwVoxels& field,
+                            const MaterialTable& table) {
+    const auto start = std::chrono::steady_clock::now();
+    SwBins bins;
+    bins.density_bins = table.density_bins();
+    bins.gradient_bins = table.gradient_bins();
+    const size_t n = size_t(volume.dims().count());
+    if (field.samples.size() != n) return bins;  // not this volume's: empty, never used
+    bins.bins.resize(2 * n);
+    visit_voxels(volume, [&](const auto* voxels) {
+        using T = std::remove_cv_t<std::remove_pointer_t<decltype(voxels)>>;
+        const DensityLut lut = density_lut<T>(volume, &table);
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, n, size_t(1) << 16),
+                          [&](const tbb::blocked_range<size_t>& r) {
+                              bin_voxels(table, lut, voxels, field.samples.data(), r.begin(),
+                                         r.end(), bins.bins.data());
+                          });
+    });
+    bins.build_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    return bins;
+}
 
 SwVoxels build_shearwarp_voxels(const Volume& volume, const GradientField* gradients) {
     const auto start = std::chrono::steady_clock::now();
