@@ -37,7 +37,8 @@ inline void quantise_gradient(const float3& g, double inv_gmax, SwSample* s) {
 }
 
 // The material-table gradient bin of a quantised sample (its gradient g / max * 32767): the
-// one definition for planning the runs (shearwarp_rle.cpp) and for the bin field (SwBins).
+// one definition for planning the runs (shearwarp_rle.cpp) and for the bin field (SwBins),
+// as density_bin_of (below) is for the density bin.
 inline uint16_t gradient_bin_of(const MaterialTable& table, const SwSample& s) {
     const float gx = s.g[0], gy = s.g[1], gz = s.g[2];
     const float length = std::sqrt(gx * gx + gy * gy + gz * gz) * (1.0f / 32767.0f);
@@ -56,6 +57,17 @@ size_t lut_key(T value) {
         return size_t(std::make_unsigned_t<T>(value));
     else
         return 0;
+}
+
+// The material-table density bin of a voxel (its stored value) and its quantised sample s:
+// through the LUT where it has bins (8- and 16-bit data, density_lut with the table), else
+// from the quantised density. With gradient_bin_of, the planning's and the bin field's one
+// definition.
+template <class T>
+inline uint16_t density_bin_of(const MaterialTable& table, const DensityLut& lut, T voxel,
+                               const SwSample& s) {
+    return !lut.bin.empty() ? lut.bin[lut_key(voxel)]
+                            : uint16_t(table.density_bin(float(s.density) * (1.0f / 65535.0f)));
 }
 
 template <class T>

@@ -113,8 +113,7 @@ inline void gather_rows(const Volume& volume, const MaterialTable& table,
             else
                 s.density = quantiser.density(idx);
             plane->density_bin[at] =
-                lut ? quantiser.lut->bin[lut_key(quantiser.voxels[idx])]
-                    : uint16_t(table.density_bin(float(s.density) * (1.0f / 65535.0f)));
+                sw_quantise::density_bin_of(table, *quantiser.lut, quantiser.voxels[idx], s);
             if (!by_gradient) continue;  // gradient bins all 0: not stored
             plane->gradient_bin[at] = sw_quantise::gradient_bin_of(table, s);
         }

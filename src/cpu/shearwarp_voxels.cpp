@@ -35,12 +35,9 @@ VVIS_CPU_CLONES __attribute__((flatten)) void bin_voxels(const MaterialTable& ta
                                                          const DensityLut& lut, const T* voxels,
                                                          const SwSample* samples, size_t b,
                                                          size_t e, uint16_t* out) {
-    const bool by_lut = !lut.bin.empty();
     for (size_t i = b; i != e; ++i) {
-        const SwSample& s = samples[i];
-        out[2 * i] = by_lut ? lut.bin[sw_quantise::lut_key(voxels[i])]
-                            : uint16_t(table.density_bin(float(s.density) * (1.0f / 65535.0f)));
-        out[2 * i + 1] = sw_quantise::gradient_bin_of(table, s);
+        out[2 * i] = sw_quantise::density_bin_of(table, lut, voxels[i], samples[i]);
+        out[2 * i + 1] = sw_quantise::gradient_bin_of(table, samples[i]);
     }
 }
 
