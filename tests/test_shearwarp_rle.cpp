@@ -189,11 +189,12 @@ void nearest_encoding_stores_materials(const Scene& scene, const SwVoxels& field
 
 TEST(ShearWarp, VoxelFieldGivesTheSameEncodings) {
     // A cube, an uneven 16-bit box (the field's x-major copy, which axis 0 is planned from,
-    // must not mix up its dimensions) and signed data.
+    // must not mix up its dimensions), signed data and float data (no LUT).
     Volume uneven = make_noise({23, 11, 7}, VoxelType::UInt16, 5, 0, 65535);
     voxel_field_encodings_agree(make_marschner_lobb(24));
     voxel_field_encodings_agree(uneven);
     voxel_field_encodings_agree(signed_marschner_lobb(19));  // int16 from -16384
+    voxel_field_encodings_agree(make_marschner_lobb(17, VoxelType::Float32));
 }
 
 // Two encodings of the same axis and mode are the same, bit for bit.
@@ -224,6 +225,7 @@ void voxel_field_encodings_agree(const Volume& v) {
     std::get<BoxItem>(edge.shape).gradient = {0.2, 0.7};
     TransferFunction by_gradient;
     by_gradient.items = {edge, box_item(0.7, 0.9, {0.2f, 0.3f, 0.1f}, 0.8, {0.3f, 0.3f, 0.3f})};
+    int two_d_tfs = 0;
     for (const TransferFunction& tf : {ramp_tf(0.5), by_gradient}) {
         SceneOptions with_gradients;
         with_gradients.need_gradients = true;
@@ -249,6 +251,13 @@ void voxel_field_encodings_agree(const Volume& v) {
         ASSERT_EQ(bins.bins.size(), 2 * field.samples.size());
         EXPECT_EQ(bins.density_bins, table.density_bins());
         EXPECT_EQ(bins.gradient_bins, table.gradient_bins());
+        const bool two_d = table.gradient_bins() > 1;
+        two_d_tfs += two_d;
+        // The bins are read: with every gradient bin one higher, some encoding differs.
+        SwBins shifted = bins;
+        for (size_t i = 1; i < shifted.bins.size(); i += 2)
+            shifted.bins[i] = uint16_t(std::min(shifted.bins[i] + 1, table.gradient_bins() - 1));
+        int differing = 0;
         for (int axis = 0; axis < 3; ++axis) {
             for (bool linear : {false, true}) {
                 const ShearWarpEncoding a = build_shearwarp_encoding(scene, axis, linear, 0);
@@ -262,9 +271,20 @@ void voxel_field_encodings_agree(const Volume& v) {
                 expect_same_encodings(a, b);
                 expect_same_encodings(a, c);
                 if (!linear) nearest_encoding_stores_materials(scene, field, b);
+                if (two_d) {
+                    const ShearWarpEncoding d =
+                        build_shearwarp_encoding(scene, axis, linear, 0, &field, &shifted);
+                    differing += d.encoded != a.encoded || d.samples.size() != a.samples.size() ||
+                                 std::memcmp(d.samples.data(), a.samples.data(),
+                                             a.samples.size() * sizeof(SwSample)) != 0;
+                }
             }
         }
+        if (two_d) {
+            EXPECT_GT(differing, 0);
+        }
     }
+    EXPECT_EQ(two_d_tfs, 1);  // the second TF has gradient bins
 }
 
 // A nearest encoding's samples carry their voxel's material-table cell (in place of the
