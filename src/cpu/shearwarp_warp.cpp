@@ -395,8 +395,10 @@ void sw_warp(const SwFactor& f, const Camera& camera, const double box_max[3],
         for (int y = r.begin(); y != r.end(); ++y) {
             uint8_t* row = fast + size_t(y) * size_t(W);
             std::memset(row, 0, size_t(W));
-            if (y + 1 < H)
-                for (int x = std::max(lo[y], 0); x <= std::min(hi[y], W - 2); ++x) row[x] = 1;
+            // One memset (a byte loop here reloaded lo[y] and hi[y] per byte, as the
+            // stores may alias them: 80 of the sphere's 320 us of warp).
+            const int a = std::max(lo[y], 0), b = std::min(hi[y], W - 2);
+            if (y + 1 < H && a <= b) std::memset(row + a, 1, size_t(b - a + 1));
         }
     });
     const WarpRows rows{in,
