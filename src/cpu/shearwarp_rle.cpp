@@ -200,7 +200,9 @@ struct BinKeep {
     const SwRelevance& relevance;
     bool by_gradient;
     const Plane& p;
-    void operator()(int v, uint8_t* keep) const {
+    // keep as restrict: a uint8_t store may alias anything, and every store would reload
+    // the relevance table's pointer and size (as in the warp's fast flags, shearwarp_warp.cpp).
+    void operator()(int v, uint8_t* __restrict keep) const {
         const size_t row = size_t(e.nu + 1);
         const int cols = e.nu;
         const size_t r0 = size_t(v % 2) * row, r1 = size_t((v + 1) % 2) * row;
