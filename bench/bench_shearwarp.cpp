@@ -38,6 +38,8 @@
 // --minima ROUNDS prints instead, per case x interp x scale x threads, the composite and warp
 // times as the mean over the views of each view's fastest of ROUNDS frames (for A/B runs of
 // two builds on a shared machine; with --no-reference it renders nothing else).
+// Before and after the frames it prints the one-way latency of a cache line between two
+// threads (bench_util.h): the two-thread rows move with it.
 // --gradient FILTER estimates the voxel gradients of every case with that filter
 // (core/gradient.h; default central); vvis and the VolPack rows the targets use get the same
 // gradients (the same scene), and with fourth-order one more VolPack row shades with central
@@ -331,6 +333,12 @@ int main(int argc, char** argv) {
                       k.name.c_str(), k.grid_psnr, k.cubic_psnr);
         notes.push_back(buf);
     }
+    // Where the host put the two vCPUs moves the two-thread figures (bench_util.h).
+    const auto print_latency = [](const char* when) {
+        std::printf("Cache line between two threads (%s): %.0f ns one way\n\n", when,
+                    bench::cache_line_latency_ns());
+    };
+    print_latency("before the frames");
     if (minima > 0) {
         // Per phase, the mean over the views of each view's fastest of ROUNDS frames: on a
         // shared machine the minimum of many frames is what moves least between runs, so two
@@ -363,6 +371,8 @@ int main(int argc, char** argv) {
                         std::printf("| %s | %s | %d | %d | %.3f | %.3f |\n", c.name.c_str(),
                                     interpolation_name(interp), scale, threads, cm, wm);
                     }
+        std::printf("\n");
+        print_latency("after the frames");
         return 0;
     }
     const std::string psnr_of =
@@ -697,5 +707,7 @@ int main(int argc, char** argv) {
     }
     std::printf("\n");
     for (const std::string& n : notes) std::printf("- %s\n", n.c_str());
+    std::printf("\n");
+    print_latency("after the frames");
     return 0;
 }

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -10,11 +11,54 @@
 #include <cstdlib>
 #include <functional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "classify/tf_presets.h"
 
 namespace vvis::bench {
+
+// The one-way latency in ns of a cache line handed between two threads (a ping-pong on one
+// atomic, the median of 5 rounds of 20 000 round trips), or NAN on a machine with one CPU.
+// On these 2-vCPU virtual machines it moves with where the host puts the two vCPUs: 50 ns
+// or 190-225 ns within one session, and with it every two-thread frame (the warp reads
+// lines the other thread composited; bench/results/shearwarp-512.md, session 15), so the
+// benches print it beside their two-thread figures.
+inline double cache_line_latency_ns() {
+    if (std::thread::hardware_concurrency() < 2) return NAN;
+    std::vector<double> rounds;
+    for (int round = 0; round < 5; ++round) {
+        // Each round stops after 20 000 round trips or 20 ms (two threads on one busy CPU
+        // would hand over once per time slice).
+        alignas(64) std::atomic<int> flag{0};
+        std::thread other([&] {
+            for (int i = 0;; ++i) {
+                int f;
+                while ((f = flag.load(std::memory_order_acquire)) != 2 * i + 1)
+                    if (f < 0) return;
+                flag.store(2 * i + 2, std::memory_order_release);
+            }
+        });
+        const auto start = std::chrono::steady_clock::now();
+        const auto limit = start + std::chrono::milliseconds(20);
+        int done = 0;  // round trips
+        while (done < 20000) {
+            flag.store(2 * done + 1, std::memory_order_release);
+            while (flag.load(std::memory_order_acquire) != 2 * done + 2) {
+            }
+            ++done;
+            if (done % 256 == 0 && std::chrono::steady_clock::now() > limit) break;
+        }
+        const double ns =
+            std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - start)
+                .count();
+        flag.store(-1, std::memory_order_release);
+        other.join();
+        rounds.push_back(ns / (2.0 * done));
+    }
+    std::sort(rounds.begin(), rounds.end());
+    return rounds[rounds.size() / 2];
+}
 
 // Median wall time in milliseconds of `runs` calls of work.
 inline double median_ms(int runs, const std::function<void()>& work) {
