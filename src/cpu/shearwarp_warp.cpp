@@ -5,7 +5,9 @@
 #include "cpu/shearwarp_warp.h"
 
 #include <tbb/blocked_range.h>
+#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <cmath>
@@ -422,9 +424,26 @@ void sw_warp(const SwFactor& f, const Camera& camera, const double box_max[3],
                         &touched,
                         &footprint,
                         image};
-    tbb::parallel_for(
-        tbb::blocked_range<int>(0, image->height, 8),
-        [&](const tbb::blocked_range<int>& r) { warp_rows(rows, r.begin(), r.end()); });
+    // The rows from the bottom up: TBB keeps the first part of a split range on the calling
+    // thread and offers the rest, so the thread that composited the first intermediate rows
+    // (v = 0: the bottom of the volume seen along z) warps the bottom of the image, where it
+    // reads them, instead of reading lines the other core holds (~190 ns each on these
+    // machines). The order is the same for every view: one that flipped with the sign of
+    // the view's row-to-row step kept each thread's intermediate rows where it could, but
+    // moved the output rows between the cores from one view to the next and was slower.
+    // Two threads, 200 ns between them, A/B minima over 8 views: ML 128^3 warp 0.311 ->
+    // 0.269 ms, sphere 256^3 0.195 -> 0.171, bundled sample 0.166 -> 0.148.
+    // (One thread warps top down: bottom up its warp took 1-2 % longer.)
+    const int height = image->height;
+    const bool up =
+        tbb::this_task_arena::max_concurrency() > 1 &&
+        tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism) > 1;
+    tbb::parallel_for(tbb::blocked_range<int>(0, height, 8), [&](const tbb::blocked_range<int>& r) {
+        if (up)
+            warp_rows(rows, height - r.end(), height - r.begin());
+        else
+            warp_rows(rows, r.begin(), r.end());
+    });
 }
 
 }  // namespace vvis
