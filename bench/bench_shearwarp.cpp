@@ -335,8 +335,14 @@ int main(int argc, char** argv) {
     }
     // Where the host put the two vCPUs moves the two-thread figures (bench_util.h).
     const auto print_latency = [](const char* when) {
-        std::printf("Cache line between two threads (%s): %.0f ns one way\n\n", when,
-                    bench::cache_line_latency_ns());
+        const double ns = bench::cache_line_latency_ns();
+        if (std::isnan(ns))
+            std::printf(
+                "Cache line between two threads (%s): not measured (one usable CPU, or "
+                "too busy)\n\n",
+                when);
+        else
+            std::printf("Cache line between two threads (%s): %.0f ns one way\n\n", when, ns);
     };
     print_latency("before the frames");
     if (minima > 0) {

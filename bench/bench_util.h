@@ -2,6 +2,10 @@
 // issue-4/5 targets.
 #pragma once
 
+#ifdef __linux__
+#include <sched.h>
+#endif
+
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
@@ -11,6 +15,7 @@
 #include <cstdlib>
 #include <functional>
 #include <string>
+#include <system_error>
 #include <thread>
 #include <vector>
 
@@ -19,43 +24,67 @@
 namespace vvis::bench {
 
 // The one-way latency in ns of a cache line handed between two threads (a ping-pong on one
-// atomic, the median of 5 rounds of 20 000 round trips), or NAN on a machine with one CPU.
-// On these 2-vCPU virtual machines it moves with where the host puts the two vCPUs: 50 ns
-// or 190-225 ns within one session, and with it every two-thread frame (the warp reads
-// lines the other thread composited; bench/results/shearwarp-512.md, session 15), so the
+// atomic, the median of 5 rounds of up to 20 000 round trips), or NAN where this process
+// may use only one CPU or a thread cannot be started. On these 2-vCPU virtual machines it
+// moves with where the host puts the two vCPUs: 45-83 ns or 150-225 ns within one session,
+// and with it every two-thread frame (bench/results/shearwarp-512.md, session 15), so the
 // benches print it beside their two-thread figures.
 inline double cache_line_latency_ns() {
+#ifdef __linux__
+    cpu_set_t usable;
+    if (sched_getaffinity(0, sizeof usable, &usable) == 0 && CPU_COUNT(&usable) < 2) return NAN;
+#endif
     if (std::thread::hardware_concurrency() < 2) return NAN;
     std::vector<double> rounds;
     for (int round = 0; round < 5; ++round) {
-        // Each round stops after 20 000 round trips or 20 ms (two threads on one busy CPU
-        // would hand over once per time slice).
-        alignas(64) std::atomic<int> flag{0};
-        std::thread other([&] {
-            for (int i = 0;; ++i) {
-                int f;
-                while ((f = flag.load(std::memory_order_acquire)) != 2 * i + 1)
-                    if (f < 0) return;
-                flag.store(2 * i + 2, std::memory_order_release);
-            }
-        });
+        // Each round stops after 20 000 round trips or about 20 ms: two threads that share a
+        // busy CPU hand over once per time slice, so the deadline is also checked while
+        // waiting. The flag on a cache line of its own; -1 stops the other thread, which
+        // answers by compare-and-swap, so that a late answer cannot overwrite the -1.
+        struct alignas(64) Line {
+            std::atomic<int> flag{0};
+            char pad[64 - sizeof(std::atomic<int>)];
+        } line;
+        std::atomic<int>& flag = line.flag;
+        std::thread other;
+        try {
+            other = std::thread([&flag] {
+                for (int i = 0;; ++i) {
+                    int f;
+                    while ((f = flag.load(std::memory_order_acquire)) != 2 * i + 1)
+                        if (f < 0) return;
+                    int expected = 2 * i + 1;
+                    if (!flag.compare_exchange_strong(expected, 2 * i + 2,
+                                                      std::memory_order_acq_rel))
+                        return;  // stopped (-1)
+                }
+            });
+        } catch (const std::system_error&) {
+            return NAN;
+        }
         const auto start = std::chrono::steady_clock::now();
         const auto limit = start + std::chrono::milliseconds(20);
         int done = 0;  // round trips
-        while (done < 20000) {
+        bool late = false;
+        while (done < 20000 && !late) {
             flag.store(2 * done + 1, std::memory_order_release);
-            while (flag.load(std::memory_order_acquire) != 2 * done + 2) {
-            }
+            for (unsigned spin = 1; flag.load(std::memory_order_acquire) != 2 * done + 2; ++spin)
+                if (spin % 4096 == 0 && std::chrono::steady_clock::now() > limit) {
+                    late = true;
+                    break;
+                }
+            if (late) break;
             ++done;
             if (done % 256 == 0 && std::chrono::steady_clock::now() > limit) break;
         }
         const double ns =
             std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - start)
                 .count();
-        flag.store(-1, std::memory_order_release);
+        flag.exchange(-1, std::memory_order_acq_rel);
         other.join();
-        rounds.push_back(ns / (2.0 * done));
+        if (done > 0 && !late) rounds.push_back(ns / (2.0 * done));  // late: a busy CPU
     }
+    if (rounds.empty()) return NAN;
     std::sort(rounds.begin(), rounds.end());
     return rounds[rounds.size() / 2];
 }

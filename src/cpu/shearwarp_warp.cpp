@@ -397,8 +397,8 @@ void sw_warp(const SwFactor& f, const Camera& camera, const double box_max[3],
         for (int y = r.begin(); y != r.end(); ++y) {
             uint8_t* row = fast + size_t(y) * size_t(W);
             std::memset(row, 0, size_t(W));
-            // One memset (a byte loop here reloaded lo[y] and hi[y] per byte, as the
-            // stores may alias them: 80 of the sphere's 320 us of warp).
+            // One memset (a byte loop here reloaded its bound hi[y] per byte, as the stores
+            // may alias it, and was not vectorised: 80 of the sphere's 320 us of warp).
             const int a = std::max(lo[y], 0), b = std::min(hi[y], W - 2);
             if (y + 1 < H && a <= b) std::memset(row + a, 1, size_t(b - a + 1));
         }
@@ -424,16 +424,18 @@ void sw_warp(const SwFactor& f, const Camera& camera, const double box_max[3],
                         &touched,
                         &footprint,
                         image};
-    // The rows from the bottom up: TBB keeps the first part of a split range on the calling
-    // thread and offers the rest, so the thread that composited the first intermediate rows
-    // (v = 0: the bottom of the volume seen along z) warps the bottom of the image, where it
-    // reads them, instead of reading lines the other core holds (~190 ns each on these
-    // machines). The order is the same for every view: one that flipped with the sign of
-    // the view's row-to-row step kept each thread's intermediate rows where it could, but
-    // moved the output rows between the cores from one view to the next and was slower.
-    // Two threads, 200 ns between them, A/B minima over 8 views: ML 128^3 warp 0.311 ->
-    // 0.269 ms, sphere 256^3 0.195 -> 0.171, bundled sample 0.166 -> 0.148.
-    // (One thread warps top down: bottom up its warp took 1-2 % longer.)
+    // On several threads the rows go from the bottom up. TBB keeps the first part of a split
+    // range on the calling thread and offers the rest, so the calling thread composites the
+    // first intermediate rows; seen along z (v = y) those are the bottom of the image, which
+    // it then warps, reading lines it holds rather than lines in the other core (~190 ns
+    // each on these VMs). A/B minima, 2 threads 180-200 ns apart, linear, warp ms: views
+    // along z ML 128^3 0.251 -> 0.241, sphere 256^3 0.152 -> 0.133; along x (intermediate
+    // rows across the image's rows) ML 0.223 -> 0.209, the sphere and the sample unchanged;
+    // the diagonal views, also sliced along x, gain most (ML 0.381 -> 0.319, sphere 0.238 ->
+    // 0.194), for a reason not pinned down. An order chosen per view from the sign of its
+    // row step was slower (the output rows then changed threads between views). With the
+    // threads 45-83 ns apart both orders take the same time; one thread keeps the top-down
+    // order (bottom up, its warp took 1-2 % longer).
     const int height = image->height;
     const bool up =
         tbb::this_task_arena::max_concurrency() > 1 &&
