@@ -428,7 +428,7 @@ void sw_warp(const SwFactor& f, const Camera& camera, const double box_max[3],
     // range on the calling thread and offers the rest, so the calling thread composites the
     // first intermediate rows; seen along z (v = y) those are the bottom of the image, which
     // it then warps, reading lines it holds rather than lines in the other core (~190 ns
-    // each on these VMs). A/B minima, 2 threads 180-200 ns apart, linear, warp ms: views
+    // each on these VMs). A/B minima, 2 threads 165-211 ns apart, linear, warp ms: views
     // along z ML 128^3 0.251 -> 0.241, sphere 256^3 0.152 -> 0.133; along x (intermediate
     // rows across the image's rows) ML 0.223 -> 0.209, the sphere and the sample unchanged;
     // the diagonal views, also sliced along x, gain most (ML 0.381 -> 0.319, sphere 0.238 ->
