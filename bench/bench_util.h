@@ -26,7 +26,7 @@ namespace vvis::bench {
 // The one-way latency in ns of a cache line handed between two threads (a ping-pong on one
 // atomic, the median of 5 rounds of up to 20 000 round trips), or NAN where this process
 // may use only one CPU or a thread cannot be started. On these 2-vCPU virtual machines it
-// moves with where the host puts the two vCPUs: 45-83 ns or 150-225 ns within one session,
+// moves with where the host puts the two vCPUs: 45-83 ns or 144-225 ns within one session,
 // and with it every two-thread frame (bench/results/shearwarp-512.md, session 15), so the
 // benches print it beside their two-thread figures.
 inline double cache_line_latency_ns() {
