@@ -6,6 +6,7 @@
 
 #include "app/commands.h"
 #include "core/error.h"
+#include "core/io/io_util.h"
 
 namespace vvis::app {
 
@@ -61,6 +62,26 @@ void add_convert_command(CLI::App& app) {
                          "as 16 bits, its densities over 0..65535 instead of 0..%u (.nrrd, "
                          ".nhdr, .dat and .fld keep them)\n",
                          out->c_str(), v.bits_stored(), (1u << v.bits_stored()) - 1);
+        // What the output format has no place for is said, not dropped silently.
+        if ((v.rescale_slope() != 1 || v.rescale_intercept() != 0) && out_format != "nifti" &&
+            format)
+            std::fprintf(stderr,
+                         "vvis: warning: %s has no place for the data units (stored * %g + %g): "
+                         "it keeps the stored values, and reads back without the units (.nii "
+                         "and .nii.gz keep them)\n",
+                         out->c_str(), v.rescale_slope(), v.rescale_intercept());
+        for (const VolumeNote& n : v.notes)
+            if (n.key == "orientation" || n.key == "origin")
+                std::fprintf(stderr,
+                             "vvis: warning: %s keeps the voxel grid and spacing, not the "
+                             "input's %s (%s)\n",
+                             out->c_str(), n.key.c_str(), n.text.c_str());
+        const Spacing sp = v.spacing();
+        if (out_format == "den" && !(sp.x == 1 && sp.y == 1 && sp.z == 1))
+            std::fprintf(stderr,
+                         "vvis: warning: %s (VolPack .den) has no place for the spacing %g, %g, "
+                         "%g: it reads back as 1, 1, 1 (give --spacing when reading it)\n",
+                         out->c_str(), sp.x, sp.y, sp.z);
         const double read_ms =
             std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
                 .count();
@@ -69,6 +90,13 @@ void add_convert_command(CLI::App& app) {
                     v.source.c_str(), (long long)v.dims().x, (long long)v.dims().y,
                     (long long)v.dims().z, voxel_type_name(v.type()), out->c_str(), read_ms,
                     wrote_ms);
+        if (out_format == "raw")  // headerless: how to read it back
+            std::printf(
+                "%s: headerless; read it with --raw %lldx%lldx%lld:%s:little "
+                "--spacing %s,%s,%s\n",
+                out->c_str(), (long long)v.dims().x, (long long)v.dims().y, (long long)v.dims().z,
+                voxel_type_name(v.type()), io::format_exact(sp.x).c_str(),
+                io::format_exact(sp.y).c_str(), io::format_exact(sp.z).c_str());
     });
 }
 

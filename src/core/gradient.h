@@ -24,11 +24,12 @@
 // so the TF's
 // gradient axis, normalised by it, moves with the filter. Density
 // is the volume's density map (stored * density_scale + density_offset clamped to [0, 1]); NaN
-// voxels count as density 0, so no NaN reaches the gradients. The differences are taken in
-// double and stored as float. Computed in parallel over z-slabs; every voxel is computed on
-// its own, so the result does not depend on the thread count.
+// and infinite voxels count as density 0, so no NaN reaches the gradients. The differences are
+// taken in double and stored as float. Computed in parallel over z-slabs; every voxel is computed
+// on its own, so the result does not depend on the thread count.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -88,7 +89,7 @@ GradientField compute_gradients(const Volume& vol, GradientFilter filter = Gradi
 template <class T>
 inline double density_of(T stored, double scale, double offset) {
     const double v = double(stored);
-    if (v != v) return 0.0;  // NaN
+    if (!std::isfinite(v)) return 0.0;  // NaN and +-Inf (as vvis info says: density 0)
     const double d = v * scale + offset;
     return d < 0 ? 0.0 : (d > 1 ? 1.0 : d);
 }

@@ -206,7 +206,7 @@ void Volume::update_density_map() {
 
 float Volume::density(size_t idx) const {
     const double v = stored_value(idx);
-    if (std::isnan(v)) return 0.0f;
+    if (!std::isfinite(v)) return 0.0f;  // NaN and +-Inf, as density_of (core/gradient.h)
     const double d = v * density_scale_ + density_offset_;
     return float(d < 0 ? 0 : (d > 1 ? 1 : d));
 }

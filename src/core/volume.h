@@ -93,7 +93,8 @@ class Volume {
     double value_max() const { return value_max_; }  // actual stored maximum
     int64_t nan_count() const { return nan_count_; }
 
-    // density = stored * density_scale + density_offset, clamped to [0, 1]; NaN -> 0.
+    // density = stored * density_scale + density_offset, clamped to [0, 1]; NaN and
+    // +-Inf -> 0 (density_of, core/gradient.h).
     double density_scale() const { return density_scale_; }
     double density_offset() const { return density_offset_; }
     // The stored values mapped to density 0 and 1.

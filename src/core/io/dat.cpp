@@ -174,6 +174,9 @@ Volume read_dat(const std::string& path) {
         if (why.compare(0, prefix.size(), prefix) == 0) why.erase(0, prefix.size());
         throw InputError(path, "ObjectFileName", "raw file " + raw + ": " + why);
     }
+    if (file_key(raw) == file_key(path))
+        throw InputError(path, "ObjectFileName",
+                         "names the header itself ('" + *object + "') as its raw file");
     const uint64_t need = uint64_t(count) * voxel_bytes(format.type);
     if (raw_size < need)
         throw InputError(path, "ObjectFileName",
@@ -201,6 +204,7 @@ void write_dat(const Volume& vol, const std::string& path) {
                          "the header would overwrite its own raw file; "
                          "name the header <name>.dat");
     check_not_an_input(raw, "ObjectFileName", vol.files);
+    check_data_file_free(path, raw, "ObjectFileName", {"objectfilename"});
 
     const Spacing& s = vol.spacing();
     std::string text;

@@ -390,6 +390,16 @@ HeaderScan scan_header_lines(const std::string& path, uint64_t max_bytes,
     }
 }
 
+bool is_file_pattern(const std::vector<std::string>& tokens) {
+    if (tokens.size() < 4 || tokens.size() > 5 || tokens[0].find('%') == std::string::npos)
+        return false;
+    for (size_t i = 1; i < tokens.size(); ++i) {
+        int64_t n = 0;
+        if (!parse_int64(tokens[i], &n)) return false;
+    }
+    return true;
+}
+
 std::string resolve_data_file(const std::string& header_path, const std::string& name,
                               const std::string& field) {
     const std::string data_path = join_path(dirname(header_path), name);
@@ -399,7 +409,54 @@ std::string resolve_data_file(const std::string& header_path, const std::string&
         throw InputError(header_path, field,
                          "cannot read data file '" + data_path + "' (" + e.what() + ")");
     }
+    // A header naming itself would read its own text as voxels.
+    if (file_key(data_path) == file_key(header_path))
+        throw InputError(header_path, field,
+                         "names the header itself ('" + name + "') as its data file");
     return data_path;
+}
+
+namespace {
+// Whether the existing file at header_path has a line "KEY SEP VALUE" (KEY one of keys,
+// case-insensitive; SEP ':', '=' or ":=") whose VALUE names data_path (relative to the
+// header's folder). Only the first 1 MiB is read; a header that cannot be read names nothing.
+bool header_names_data_file(const std::string& header_path, const std::string& data_path,
+                            const std::vector<std::string>& keys) {
+    const FileKey data = file_key(data_path);
+    bool names = false;
+    try {
+        scan_header_lines(
+            header_path, uint64_t(1) << 20, [&] { names = false; },
+            [&](const std::string& line, uint64_t) {
+                const std::string low = to_lower(trim(line));
+                for (const std::string& key : keys) {
+                    if (low.compare(0, key.size(), key) != 0) continue;
+                    size_t at = low.find_first_not_of(" \t", key.size());
+                    if (at == std::string::npos || (low[at] != ':' && low[at] != '=')) continue;
+                    at = low.find_first_not_of(":=", at);
+                    const std::string value = trim(trim(line).substr(std::min(at, low.size())));
+                    names =
+                        !value.empty() && file_key(join_path(dirname(header_path), value)) == data;
+                    return true;  // the data-file field ends the search either way
+                }
+                return false;
+            });
+    } catch (const InputError&) {
+        return false;
+    }
+    return names;
+}
+}  // namespace
+
+void check_data_file_free(const std::string& header_path, const std::string& data_path,
+                          const std::string& field, const std::vector<std::string>& keys) {
+    if (!file_key(data_path).exists) return;
+    if (file_key(header_path).exists && header_names_data_file(header_path, data_path, keys))
+        return;  // replacing an earlier output of the same name, header and data together
+    throw InputError(data_path, field,
+                     "already exists and is not the data file of '" + basename(header_path) +
+                         "': writing " + basename(header_path) +
+                         " would replace it; remove it or choose another output name");
 }
 
 void write_bytes(std::FILE* f, const void* data, size_t size, const std::string& path) {
@@ -457,6 +514,13 @@ void write_temporary(const std::string& path, const std::string& tmp,
 }  // namespace
 
 void write_files_atomic(const std::vector<AtomicFile>& files) {
+    // A write-protected file is one its owner keeps (as cp and a shell's > refuse it); the
+    // rename below would otherwise replace it regardless of its mode.
+    for (const AtomicFile& file : files)
+        if (::access(file.path.c_str(), F_OK) == 0 && ::access(file.path.c_str(), W_OK) != 0)
+            throw InputError(file.path, "output",
+                             "exists and is write-protected; make it writable or choose "
+                             "another name");
     std::vector<std::string> tmps;
     try {
         for (const AtomicFile& file : files) {

@@ -130,16 +130,30 @@ HeaderScan scan_header_lines(
     const std::string& path, uint64_t max_bytes, const std::function<void()>& restart,
     const std::function<bool(const std::string& line, uint64_t next)>& on_line);
 
+// Whether a data-file field's tokens are a file pattern: "FORMAT MIN MAX STEP [SUBDIM]"
+// with a printf conversion in FORMAT and integers after it (NRRD's "data file", MetaImage's
+// ElementDataFile). A lone name with a '%' in it is a file name ("pc%d.raw").
+bool is_file_pattern(const std::vector<std::string>& tokens);
+
 // The data file `name` that a header at header_path names in `field`, relative to the
 // header's folder; an InputError naming the header and the field when it cannot be read.
 std::string resolve_data_file(const std::string& header_path, const std::string& name,
                               const std::string& field);
 
+// A writer of a detached header (OUT.mhd with OUT.raw) calls this before writing: an
+// existing data_path is replaced only when the existing header_path names it in one of its
+// `keys` fields (lower case, e.g. "elementdatafile"), i.e. when an earlier output of the
+// same name is replaced, header and data together. Otherwise it is a file the user made (a
+// headerless scan, another header's data) and this is an InputError naming it and field.
+void check_data_file_free(const std::string& header_path, const std::string& data_path,
+                          const std::string& field, const std::vector<std::string>& keys);
+
 // Writes a file atomically: `write` gets a FILE* to a temporary file in the same folder;
 // on success it is flushed, synced and renamed onto path, on any failure removed. A crash
 // never leaves a half-written file under the final name. A kill mid-save leaves the
 // temporary (PATH.tmp-PID-N, never the final name); the next successful save of the same
-// path removes those whose process is gone.
+// path removes those whose process is gone. An existing path that is write-protected (for
+// this user) is an InputError, not replaced.
 void write_file_atomic(const std::string& path, const std::function<void(std::FILE*)>& write);
 
 // A file's identity: its device and inode where it exists (so links and other names of it

@@ -159,7 +159,7 @@ Volume read_metaimage(const std::string& path) {
         if (to_lower(tokens[0]) == "list")
             throw InputError(path, data_file.key,
                              "LIST (one data file per slice) is not supported");
-        if (data_file.value.find('%') != std::string::npos)
+        if (is_file_pattern(tokens))
             throw InputError(path, data_file.key,
                              "file patterns ('" + data_file.value + "') are not supported");
         data_path = resolve_data_file(path, data_file.value, data_file.key);
@@ -244,6 +244,7 @@ void write_metaimage(const Volume& vol, const std::string& path) {
         if (data_path == path)
             throw InputError(path, "output", "a .mhd header cannot be named like its .raw data");
         check_not_an_input(data_path, "ElementDataFile", vol.files);
+        check_data_file_free(path, data_path, "ElementDataFile", {"elementdatafile"});
         header += "ElementDataFile = " + basename(data_path) + "\n";
     }
 

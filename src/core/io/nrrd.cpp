@@ -313,7 +313,7 @@ Volume read_nrrd(const std::string& path) {
             throw InputError(path, f->name,
                              "'LIST' (one data file per slice) is not supported; use a single "
                              "data file");
-        if (f->value.find('%') != std::string::npos)
+        if (is_file_pattern(tokens))
             throw InputError(path, f->name,
                              "multi-file patterns ('" + f->value +
                                  "') are not supported; use a single data file");
@@ -407,6 +407,7 @@ void write_nrrd(const Volume& vol, const std::string& path, bool gzip_encoding) 
         const std::string stem = path.substr(0, path.size() - 5);
         const std::string data_path = stem + (gzip_encoding ? ".raw.gz" : ".raw");
         check_not_an_input(data_path, "data file", vol.files);
+        check_data_file_free(path, data_path, "data file", {"data file", "datafile"});
         header += "data file: " + basename(data_path) + "\n";
         write_files_atomic(
             {{data_path, [&](std::FILE* f) { write_bytes(f, data, data_bytes, data_path); }},
