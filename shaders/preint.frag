@@ -22,10 +22,18 @@ uniform vec2 tex_scale, tex_offset;  // texcoord = world(u, v) * scale + offset
 uniform float slab;                // distance between the slices along the axis
 uniform float delta0;              // the table's segment length
 uniform float bins;                // table bins
+uniform vec2 density_range;        // the densities of the table's first and last bin
 uniform float lit;                 // 1: shade with the lighting terms
 
+// A density's position along the table: bin k at density_range.x + k (density_range.y -
+// density_range.x) / (bins - 1), a texel centre.
+float table_x(float density) {
+    float t = clamp((density - density_range.x) / (density_range.y - density_range.x), 0.0, 1.0);
+    return (t * (bins - 1.0) + 0.5) / bins;
+}
+
 vec2 table_coord(float front, float back) {
-    return (vec2(back, front) * (bins - 1.0) + 0.5) / bins;
+    return vec2(table_x(back), table_x(front));
 }
 
 void main() {
@@ -43,7 +51,7 @@ void main() {
     if (lit > 0.5) {
         float nl = 0.5 * (f.g + b.g);
         float nh = 0.5 * (f.b + b.b);
-        float g = texture2D(glossiness, vec2((f.r * (bins - 1.0) + 0.5) / bins, 0.5)).r;
+        float g = texture2D(glossiness, vec2(table_x(f.r), 0.5)).r;
         color += texture2D(table_diffuse, tc).rgb * nl +
                  texture2D(table_specular, tc).rgb * pow(max(nh, 0.0), g);
     }

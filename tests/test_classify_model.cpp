@@ -152,7 +152,7 @@ TEST(ClassifyMaterialTable, MatchesExactEvaluationAtBinCentres) {
     TransferFunction flat;
     flat.items = {box(0.2, 0.6, 0, 1, 1.0f, 0.5)};
     EXPECT_EQ(default_gradient_bins(flat), 1);
-    EXPECT_EQ(default_density_bins(flat, 8), 256);
+    EXPECT_EQ(default_density_bins(flat, DensityDomain{}), 256);
 }
 
 TEST(ClassifyModel, ACurveOfManyPointsEvaluatesAsItsFewPointTwin) {

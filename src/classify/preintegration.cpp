@@ -11,16 +11,18 @@
 
 namespace vvis {
 
-DensityProfile density_profile(const TransferFunction& tf, double sx, int bins) {
-    VVIS_CHECK(bins >= 2 && sx > 0);
+DensityProfile density_profile(const TransferFunction& tf, double sx, int bins, double lo,
+                               double hi) {
+    VVIS_CHECK(bins >= 2 && sx > 0 && lo >= 0 && hi <= 1 && hi > lo);
     DensityProfile p;
+    p.lo = lo, p.hi = hi;
     p.tau.resize(size_t(bins));
     p.emission.resize(size_t(bins));
     p.diffuse.resize(size_t(bins));
     p.specular.resize(size_t(bins));
     p.glossiness.assign(size_t(bins), 1.0f);
     for (int k = 0; k < bins; ++k) {
-        const double d = double(k) / double(bins - 1);
+        const double d = lo + (hi - lo) * double(k) / double(bins - 1);
         for (const TfItem& item : tf.items) {
             if (!item.enabled) continue;
             double g = 0.5;
@@ -67,8 +69,9 @@ PreIntegrated integrate_segment_profile(const DensityProfile& p, double front, d
                                         double delta) {
     const int bins = int(p.tau.size());
     const double scale = double(bins - 1);
-    const double xf = std::clamp(front, 0.0, 1.0) * scale;
-    const double xb = std::clamp(back, 0.0, 1.0) * scale;
+    const auto at = [&](double d) { return std::clamp((d - p.lo) / (p.hi - p.lo), 0.0, 1.0); };
+    const double xf = at(front) * scale;
+    const double xb = at(back) * scale;
     const auto value_at = [&](double x, int k0) {  // tau at bin coordinate x in [k0, k0+1]
         const int k1 = std::min(k0 + 1, bins - 1);
         return p.tau[size_t(k0)] + (x - k0) * (p.tau[size_t(k1)] - p.tau[size_t(k0)]);
@@ -284,12 +287,16 @@ static void build_attenuated_colors(const DensityProfile& p, double delta,
 
 PreIntegrationTable::PreIntegrationTable(const TransferFunction& tf, double sx,
                                          const PreIntegrationOptions& o)
-    : PreIntegrationTable(density_profile(tf, sx, o.bins), o) {}
+    : PreIntegrationTable(density_profile(tf, sx, o.bins, o.density_lo, o.density_hi), o) {}
 
 PreIntegrationTable::PreIntegrationTable(DensityProfile profile, const PreIntegrationOptions& o)
     : bins_(int(profile.tau.size())), options_(o), profile_(std::move(profile)) {
     options_.bins = bins_;
-    VVIS_CHECK(bins_ >= 2 && o.delta > 0);
+    options_.density_lo = profile_.lo, options_.density_hi = profile_.hi;
+    VVIS_CHECK(bins_ >= 2 && o.delta > 0 && profile_.hi > profile_.lo);
+    const double scale = double(bins_ - 1) / (profile_.hi - profile_.lo);
+    scale_ = float(scale);
+    offset_ = float(0.5 - profile_.lo * scale);
     VVIS_CHECK(profile_.emission.size() == profile_.tau.size() &&
                profile_.diffuse.size() == profile_.tau.size() &&
                profile_.specular.size() == profile_.tau.size() &&

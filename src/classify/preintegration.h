@@ -17,6 +17,7 @@
 // table (cached by delta), which keeps the lookup a single fetch.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <vector>
 
@@ -28,6 +29,9 @@ enum class PreIntegrationColor { Attenuated, MeanValue, None };
 
 struct PreIntegrationOptions {
     int bins = 256;
+    // The densities the bins span (the volume's DensityDomain: bin k at lo + k (hi - lo) /
+    // (bins - 1)); densities outside take the nearest end.
+    double density_lo = 0, density_hi = 1;
     double delta = 1.0;  // segment length, world units
     PreIntegrationColor color = PreIntegrationColor::Attenuated;
     bool double_precision = true;  // false: integral functions in float (for comparison)
@@ -40,13 +44,15 @@ struct PreIntegrated {
     Rgb emission, diffuse, specular;
 };
 
-// The 1D material profile the table integrates: bin k at density k/(bins-1).
+// The 1D material profile the table integrates: bin k at density lo + k (hi - lo)/(bins-1).
 struct DensityProfile {
     std::vector<double> tau;
     std::vector<Rgb> emission, diffuse, specular;
     std::vector<float> glossiness;
+    double lo = 0, hi = 1;
 };
-DensityProfile density_profile(const TransferFunction& tf, double sx, int bins);
+DensityProfile density_profile(const TransferFunction& tf, double sx, int bins, double lo = 0,
+                               double hi = 1);
 
 class PreIntegrationTable {
   public:
@@ -71,18 +77,49 @@ class PreIntegrationTable {
         return e;
     }
     int bin(float density) const {
-        const float x = density * float(bins_ - 1) + 0.5f;
+        const float x = density * scale_ + offset_;
         if (!(x > 0)) return 0;
         const int i = int(x);
         return i < bins_ ? i : bins_ - 1;
     }
     PreIntegrated lookup(float front, float back) const { return at(bin(front), bin(back)); }
+    // Bilinear between the four entries around (front, back), as a GPU's filtered fetch of
+    // the table (Engel, Kraus, Ertl 2001): a density between two bins takes its share of
+    // both, so a TF that ramps within a few bins is followed instead of stepping.
+    PreIntegrated lookup_bilinear(float front, float back) const {
+        const auto coord = [&](float d, int* k, float* f) {
+            float x = (d * scale_ + offset_) - 0.5f;                           // the bin coordinate
+            x = x > 0 ? (x < float(bins_ - 1) ? x : float(bins_ - 1)) : 0.0f;  // also NaN
+            *k = std::min(int(x), bins_ - 2);
+            *f = x - float(*k);
+        };
+        int i = 0, j = 0;
+        float fi = 0, fj = 0;
+        coord(front, &i, &fi);
+        coord(back, &j, &fj);
+        const float w[4] = {(1 - fi) * (1 - fj), (1 - fi) * fj, fi * (1 - fj), fi * fj};
+        const size_t n = size_t(bins_),
+                     c[4] = {size_t(i) * n + size_t(j), size_t(i) * n + size_t(j) + 1,
+                             (size_t(i) + 1) * n + size_t(j), (size_t(i) + 1) * n + size_t(j) + 1};
+        PreIntegrated e;
+        for (int k = 0; k < 4; ++k) e.alpha += w[k] * alpha_[c[k]];
+        if (!colors_.empty()) {
+            Rgb* out[3] = {&e.emission, &e.diffuse, &e.specular};
+            for (int m = 0; m < 3; ++m)
+                for (int k = 0; k < 4; ++k) {
+                    const Rgb& v = colors_[c[k]][size_t(m)];
+                    out[m]->r += w[k] * v.r, out[m]->g += w[k] * v.g, out[m]->b += w[k] * v.b;
+                }
+        }
+        return e;
+    }
     float glossiness(float density) const { return profile_.glossiness[size_t(bin(density))]; }
 
     const DensityProfile& profile() const { return profile_; }
 
   private:
     int bins_ = 0;
+    float scale_ = 0, offset_ = 0.5f;  // bin: int(density * scale_ + offset_)
     PreIntegrationOptions options_;
     DensityProfile profile_;
     std::vector<float> alpha_;                // bins x bins

@@ -160,7 +160,7 @@ class RaycastPreint : public SegmentRayFunction {
         GridSample& front = prev_.sample;
         const double length = prev_.length;
         if (prev_.has_segment()) {
-            const PreIntegrated e = table_->lookup(front.density, s.density);
+            const PreIntegrated e = table_->lookup_bilinear(front.density, s.density);
             if (e.alpha > 0 || !(e.emission == Rgb{}) || !(e.diffuse == Rgb{}) ||
                 !(e.specular == Rgb{})) {
                 LightTerms lt;

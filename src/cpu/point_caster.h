@@ -69,8 +69,10 @@ inline double transparent_below(const MaterialTable& table, const std::vector<Bi
     while (b < table.density_bins() && bins[size_t(b)].transparent) ++b;
     if (b == 0) return 0;
     if (b == table.density_bins()) return 2;  // nothing visible at all
-    // bin(d) = int(d * (n - 1) + 0.5) >= b exactly when d >= (b - 0.5) / (n - 1).
-    return (b - 0.5) / double(table.density_bins() - 1);
+    // density_bin(d) >= b when d >= the density half a bin below bin b; a millionth of a
+    // bin lower, so that density_bin's float rounding cannot make a sample just above it
+    // fall into a visible bin and be rejected.
+    return table.bin_density(b) - (0.5 + 1e-6) * table.density_bin_width();
 }
 
 // specular_power (classify) for an integer exponent, inline: the same squarings in the

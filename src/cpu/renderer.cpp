@@ -91,8 +91,8 @@ Scene prepare_scene(const Volume& volume, TransferFunction tf, const SceneOption
     scene.box_max[0] = double(d.x - 1) * s.x;
     scene.box_max[1] = double(d.y - 1) * s.y;
     scene.box_max[2] = double(d.z - 1) * s.z;
-    const int bits = volume.type() == VoxelType::UInt8 ? 8 : 16;
-    auto classification = std::make_shared<Classification>(std::move(tf), s.x, bits);
+    auto classification =
+        std::make_shared<Classification>(std::move(tf), s.x, density_domain(volume));
     if (options.need_gradients || classification->needs_gradients()) {
         const GradientField* given = options.gradients.get();
         if (given && given->dims.x == d.x && given->dims.y == d.y && given->dims.z == d.z &&
@@ -121,7 +121,7 @@ Scene prepare_scene(const Volume& volume, TransferFunction tf, const SceneOption
     // gradient range starts at 0: an interpolated gradient can be shorter than every corner's
     // (opposite gradients cancel), so the voxels' minimum is no lower bound.
     const MaterialTable& table = classification->materials();
-    const float half_d = 0.5f / float(table.density_bins() - 1);
+    const float half_d = float(0.5 * table.density_bin_width());
     const float half_g = table.gradient_bins() > 1 ? 0.5f / float(table.gradient_bins() - 1) : 0.0f;
     for (int64_t b = 0; b < scene.bricks->brick_count(); ++b) {
         const BrickRange& r = scene.bricks->brick(b);

@@ -24,6 +24,7 @@ struct DensityStack {
 struct TableTextures {
     double delta = 0;
     int bins = 0;
+    float density_lo = 0, density_hi = 1;  // the densities of the first and last bin
     Texture emission = Texture::create(), diffuse = Texture::create(), specular = Texture::create(),
             glossiness = Texture::create();
 };
@@ -125,6 +126,7 @@ class PreintRenderer : public StackRenderer {
         glUniform1f(loc("slab"), float(g.slab()));
         glUniform1f(loc("delta0"), float(t.delta));
         glUniform1f(loc("bins"), float(t.bins));
+        glUniform2f(loc("density_range"), t.density_lo, t.density_hi);
         glUniform1f(loc("lit"), st.lit ? 1.0f : 0.0f);
         const GLuint tables[4] = {t.emission.name(), t.diffuse.name(), t.specular.name(),
                                   t.glossiness.name()};
@@ -175,6 +177,8 @@ class PreintRenderer : public StackRenderer {
         const PreIntegrationTable& table = c.preintegration(delta);
         const int n = table.bins();
         t->bins = n;
+        t->density_lo = float(table.options().density_lo);
+        t->density_hi = float(table.options().density_hi);
         std::vector<float> ea(size_t(4) * n * n), d(size_t(4) * n * n), sp(size_t(4) * n * n);
         for (int front = 0; front < n; ++front)
             for (int back = 0; back < n; ++back) {

@@ -71,6 +71,35 @@ TEST(GlTexture, MatchesTheReferenceAtAxisAlignedAndObliqueViews) {
     }
 }
 
+// 16-bit data whose values use 0..60 of 0..65535 (a haze at densities up to 0.0009) under a
+// ramp from 0 at density 0 to 0.3 at 0.0087: the slices are classified through the material
+// table and the slabs through the pre-integration table, both over the data's own density
+// range (classify's DensityDomain; the shader gets it as density_range). Over [0, 1] every
+// voxel fell into the first bin, transparent. Measured 59.0 dB (texture) and 58.6 dB
+// (texture-preint) on llvmpipe.
+TEST(GlTexture, LowRange16BitDataMatchesTheReference) {
+    TfItem it;
+    CurveItem c;
+    c.points = {{0.0, {0.95f, 0.85f, 0.75f}, 0.0},
+                {0.0087, {0.95f, 0.85f, 0.75f}, 0.3},
+                {0.0287, {0.95f, 0.85f, 0.75f}, 0.0}};
+    it.shape = c;
+    TransferFunction tf;
+    tf.items = {it};
+    const Volume v = make_sphere({24, 24, 24}, VoxelType::UInt16, 8.0, 60, 0, 3.0);
+    const Scene scene = prepare_scene(v, tf);
+    const View view = square_view(48, 30, 20);
+    const Image ref = render_reference(scene, view);
+    for (const std::string name : {"texture", "texture-preint"}) {
+        RenderSettings s;
+        s.textures.format = "rgba16f";
+        const Image im = gl_renderer(name, "egl-surfaceless")->render(scene, view, s, nullptr);
+        const double p = psnr(im, ref);
+        std::printf("%s, 16-bit 0..60: %.2f dB\n", name.c_str(), p);
+        EXPECT_GT(p, 45.0) << name;
+    }
+}
+
 TEST(GlTexture, EglAndOsmesaAgreeWithinOneLevel) {
     const Volume v = make_marschner_lobb(32);
     const Scene scene = prepare_scene(v, bands_tf());

@@ -4,7 +4,7 @@
 // voxels) and views (axis-aligned, 45 degrees, random, perspective with the eye inside the
 // volume). Every image must be finite with alpha in [0, 1] and colour >= 0.
 // Non-finite float voxels follow the documented rule (core/gradient.h, density_of): NaN is
-// density 0, +-Inf clamp to density 1 / 0; they never reach a renderer as NaN.
+// density 0, and so are +-Inf; they never reach a renderer as NaN.
 #include <gtest/gtest.h>
 
 #include <cmath>
