@@ -40,6 +40,57 @@ TEST(CliRender, RendersAnImageAndStats) {
         EXPECT_NE(json.find(key), std::string::npos) << key << "\n" << json;
 }
 
+// Emission without absorption has alpha 0: a straight-alpha PNG cannot hold it. The default
+// file says so on stderr; --opaque writes it over black, as the viewer shows it.
+TEST(CliRender, GlowWithoutAbsorptionIsWarnedAboutOrWrittenOpaque) {
+    TempDir dir;
+    test::write_text(dir.file("glow.xml"),
+                     "<vvis-transfer-function version=\"1\"><box description=\"glow\">"
+                     "<density min=\"0.2\" max=\"1\"/><emissive r=\"0.2\" g=\"0.1\" "
+                     "b=\"0.05\"/><absorptivity value=\"0\"/></box></vvis-transfer-function>");
+    const std::string args = "render " + kSample + " --tf " + q(dir.file("glow.xml")) +
+                             " --renderer raycast-1 --size 32x32 -o ";
+    const test::RunResult plain = run_vvis(args + q(dir.file("plain.png")));
+    ASSERT_EQ(plain.status, 0) << plain.output;
+    EXPECT_NE(plain.output.find("glow brighter than their opacity"), std::string::npos)
+        << plain.output;
+    const test::RunResult opaque = run_vvis(args + q(dir.file("opaque.png")) + " --opaque");
+    ASSERT_EQ(opaque.status, 0) << opaque.output;
+    EXPECT_EQ(opaque.output.find("warning"), std::string::npos) << opaque.output;
+    double plain_light = 0, opaque_light = 0;
+    const Image a = read_image(dir.file("plain.png")), b = read_image(dir.file("opaque.png"));
+    for (size_t i = 0; i < a.rgba.size(); i += 4) plain_light += a.rgba[i];
+    for (size_t i = 0; i < b.rgba.size(); i += 4) {
+        opaque_light += b.rgba[i];
+        EXPECT_EQ(b.rgba[i + 3], 1.0f);
+    }
+    EXPECT_EQ(plain_light, 0.0);  // alpha 0 everywhere: the straight file holds no light
+    EXPECT_GT(opaque_light, 10.0);
+}
+
+TEST(CliRender, SettingsARendererCannotHonourAreWarnedAbout) {
+    TempDir dir;
+    test::write_text(dir.file("edges.xml"),
+                     "<vvis-transfer-function version=\"1\"><box description=\"edges\">"
+                     "<density min=\"0.1\" max=\"1\"/><gradient min=\"0.3\" max=\"1\"/>"
+                     "<diffuse r=\"0.9\" g=\"0.6\" b=\"0.5\"/><absorptivity value=\"0.5\"/>"
+                     "</box></vvis-transfer-function>");
+    const std::string base = "render " + kSample + " --size 16x16 -o " + q(dir.file("a.png"));
+    const test::RunResult preint =
+        run_vvis(base + " --renderer raycast-preint --tf " + q(dir.file("edges.xml")));
+    ASSERT_EQ(preint.status, 0) << preint.output;
+    EXPECT_NE(preint.output.find("ignores the transfer function's gradient ranges"),
+              std::string::npos)
+        << preint.output;
+    const test::RunResult segment =
+        run_vvis(base + " --renderer raycast-2 --tf " + q(dir.file("edges.xml")));
+    ASSERT_EQ(segment.status, 0) << segment.output;
+    EXPECT_EQ(segment.output.find("gradient ranges"), std::string::npos) << segment.output;
+    const test::RunResult fov = run_vvis(base + " --renderer raycast-1 --fov 10");
+    ASSERT_EQ(fov.status, 0) << fov.output;
+    EXPECT_NE(fov.output.find("ignores --fov"), std::string::npos) << fov.output;
+}
+
 TEST(CliRender, TurntableWritesNumberedFrames) {
     TempDir dir;
     const test::RunResult r = run_vvis(

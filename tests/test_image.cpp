@@ -215,4 +215,21 @@ TEST(Metrics, SizeMismatchIsAnError) {
     }
 }
 
+TEST(Image, OpaqueOverBlackKeepsLightThatStraightAlphaCannotHold) {
+    Image im(3, 1);
+    im.set(0, 0, 0.2f, 0.1f, 0.0f, 0.0f);  // glow, no opacity
+    im.set(1, 0, 0.5f, 0.2f, 0.1f, 0.1f);  // brighter than its opacity
+    im.set(2, 0, 0.3f, 0.2f, 0.1f, 0.5f);  // ordinary
+    const StraightAlphaLoss loss = straight_alpha_loss(im);
+    EXPECT_EQ(loss.pixels, 2);
+    // Above alpha: 0.2 + 0.1 (pixel 0) and 0.4 + 0.1 (pixel 1) of 1.7 in all.
+    EXPECT_NEAR(loss.fraction, 0.8 / 1.7, 1e-6);
+    const Image o = opaque_over_black(im);
+    for (int x = 0; x < 3; ++x) {
+        EXPECT_EQ(o.pixel(x, 0)[3], 1.0f);
+        for (int c = 0; c < 3; ++c) EXPECT_EQ(o.pixel(x, 0)[c], im.pixel(x, 0)[c]);
+    }
+    EXPECT_EQ(straight_alpha_loss(o).pixels, 0);
+}
+
 }  // namespace vvis

@@ -110,7 +110,7 @@ void run(const BenchOptions& o) {
     std::fprintf(stderr, "bench: reference image (step 1/64, double) ...\n");
     RenderStats ref_stats;
     const Image reference = create_renderer("reference")->render(scene, view, s, &ref_stats);
-    write_image(reference, io::join_path(o.out, "reference.png"));
+    write_image(opaque_over_black(reference), io::join_path(o.out, "reference.png"));
 
     std::string md = "| renderer | median ms (" + std::to_string(o.runs) +
                      " runs) | PSNR dB vs reference | RMSE | max abs | samples | bricks skipped | "
@@ -147,7 +147,7 @@ void run(const BenchOptions& o) {
             image = r->render(scene, view, s, &st);
             ms.push_back(st.total_ms);
         }
-        write_image(image, io::join_path(o.out, name + ".png"));
+        write_image(opaque_over_black(image), io::join_path(o.out, name + ".png"));
         const ImageError e = compare_images(image, reference);
         // mip, minip, xray, first-hit and iso show other quantities than the optical model.
         const bool comparable = name == "raycast-1" || name == "raycast-2" ||

@@ -39,7 +39,7 @@ struct RenderOptions {
     double termination = 0.99;
     double isovalue = NAN, threshold = NAN;  // data units; NaN = automatic
     int turntable = 0, threads = 0, bits = 8;
-    bool perspective = false, no_skipping = false, preview = false;
+    bool perspective = false, no_skipping = false, preview = false, opaque = false;
 };
 
 std::string frame_path(const std::string& out, int index) {
@@ -227,6 +227,8 @@ void run(const RenderOptions& o) {
             "only the reference renders the analytic fields");
     ignored(o.preint_color != "attenuated" && o.renderer != "raycast-preint", "--preint-color",
             "a raycast-preint setting");
+    ignored(!o.perspective && o.fov != 30, "--fov",
+            "an orthographic view has no field of view: add --perspective");
     std::unique_ptr<Renderer> renderer =
         create_renderer_for_backend(o.renderer, o.backend, o.device);
     // Which GL draws (a GPU's or llvmpipe's), said before the timings that depend on it.
@@ -260,6 +262,16 @@ void run(const RenderOptions& o) {
     }
     TransferFunction tf =
         o.tf.empty() ? automatic_transfer_function(v) : load_transfer_function(o.tf);
+    // The pre-integration tables are over (front, back) density: a TF over gradient length
+    // as well is rendered as if its items covered every gradient length.
+    if ((o.renderer == "raycast-preint" || (o.renderer == "texture-preint" && !o.gradient_aware)) &&
+        tf.needs_gradient_length())
+        std::fprintf(stderr,
+                     "vvis: warning: renderer %s ignores the transfer function's gradient ranges "
+                     "(its pre-integration table is over density only; raycast-2%s integrates "
+                     "them)\n",
+                     o.renderer.c_str(),
+                     o.renderer == "texture-preint" ? " or texture-preint --gradient-aware" : "");
     const bool uses_values = o.renderer == "iso" || o.renderer == "first-hit";
     if (uses_values && (std::isnan(o.isovalue) || std::isnan(o.threshold))) {
         const std::vector<IsovalueSuggestion> best = suggest_isovalues(v, 1);
@@ -307,7 +319,21 @@ void run(const RenderOptions& o) {
             image = renderer->render(scene, view, s, &st);
         }
         const std::string path = o.turntable > 0 ? frame_path(o.out, f) : o.out;
-        write_image(image, path, o.bits);
+        if (o.opaque) {
+            write_image(opaque_over_black(image), path, o.bits);
+        } else {
+            write_image(image, path, o.bits);
+            // Said where it is more than 1 % of the image's light (box materials often
+            // glow a little brighter than their opacity at lit spots).
+            const StraightAlphaLoss loss = straight_alpha_loss(image);
+            if (loss.fraction > 0.01)
+                std::fprintf(stderr,
+                             "vvis: warning: %s: %lld pixels glow brighter than their opacity "
+                             "(emissive material that absorbs little): a file with straight "
+                             "alpha clips or loses that light, %.0f %% of the image's; "
+                             "--opaque writes the image over black as the viewer shows it\n",
+                             path.c_str(), (long long)loss.pixels, 100 * loss.fraction);
+        }
         std::printf(
             "%s: %s %dx%d azimuth %g: %.1f ms, %lld samples, %lld bricks skipped, %lld rays "
             "terminated early -> %s\n",
@@ -345,6 +371,10 @@ void add_render_command(CLI::App& app) {
     cmd->add_flag("--perspective", o->perspective, "perspective projection (default orthographic)");
     cmd->add_option("--fov", o->fov, "perspective field of view, degrees (default 30)");
     cmd->add_option("--brightness", o->brightness, "0..255, 128 neutral");
+    cmd->add_flag("--opaque", o->opaque,
+                  "write the image over its black background with alpha 1, as the viewer shows "
+                  "it (default: transparent background, straight alpha), which keeps the light "
+                  "of glowing material that absorbs little or nothing");
     cmd->add_option("--termination", o->termination,
                     "early ray termination opacity (default 0.99; 1 = off)");
     cmd->add_flag("--no-skipping", o->no_skipping, "do not skip empty bricks");
@@ -382,7 +412,9 @@ void add_render_command(CLI::App& app) {
     cmd->add_option("--texture-size", o->texture_size,
                     "texture renderers: slice texture size, a power of two (default: fits the "
                     "volume)");
-    cmd->add_option("--slices", o->slices, "texture renderers: slices per stack, a power of two");
+    cmd->add_option("--slices", o->slices,
+                    "texture renderers: slices per stack, a power of two (default, or 0: fits "
+                    "the volume)");
     cmd->add_option("--stacks", o->stacks, "texture renderers: 1, or 2 blended by weight");
     cmd->add_option("--texture-format", o->texture_format, "texture: rgba8, rgba4 or rgba16f");
     cmd->add_option("--reclassify", o->reclassify,

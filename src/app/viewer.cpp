@@ -439,14 +439,7 @@ bool Viewer::settled() const {
 void Viewer::save_screenshot(const std::string& path, bool transparent) {
     try {
         if (image_.empty()) throw InputError(path, "screenshot", "nothing rendered yet");
-        if (transparent) {
-            write_image(image_, path);
-        } else {
-            // Premultiplied colour over the black background: the colour as it is, alpha 1.
-            Image shown = image_;
-            for (size_t i = 3; i < shown.rgba.size(); i += 4) shown.rgba[i] = 1.0f;
-            write_image(shown, path);
-        }
+        write_image(transparent ? image_ : opaque_over_black(image_), path);
     } catch (const std::exception& e) {
         show_error(e.what());
     }

@@ -65,6 +65,31 @@ std::vector<uint16_t> straight_rgba(const Image& image, int bits) {
     return out;
 }
 
+Image opaque_over_black(const Image& image) {
+    Image shown = image;
+    for (size_t i = 3; i < shown.rgba.size(); i += 4) shown.rgba[i] = 1.0f;
+    return shown;
+}
+
+StraightAlphaLoss straight_alpha_loss(const Image& image) {
+    StraightAlphaLoss loss;
+    double above = 0, total = 0;
+    for (size_t p = 0; p < image.pixel_count(); ++p) {
+        const float* px = image.rgba.data() + 4 * p;
+        const float a = std::fmin(std::fmax(px[3], 0.0f), 1.0f);  // NaN -> 0
+        bool counted = false;
+        for (int c = 0; c < 3; ++c) {
+            const float v = px[c] > 0 ? px[c] : 0.0f;
+            total += v;
+            if (v > a) above += v - a;
+            counted = counted || v > a + 1.0f / 255.0f;
+        }
+        loss.pixels += counted;
+    }
+    loss.fraction = total > 0 ? above / total : 0.0;
+    return loss;
+}
+
 void write_png(const Image& image, const std::string& path) {
     check_size(image.width, image.height, path);
     const std::vector<uint16_t> wide = straight_rgba(image, 8);

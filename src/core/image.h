@@ -65,6 +65,22 @@ uint16_t quantize(float value, uint16_t max_value);
 // hold. bits is 8 or 16; 8-bit samples are stored one per uint16 too.
 std::vector<uint16_t> straight_rgba(const Image& image, int bits);
 
+// The image over its black background, as the viewer shows it: the premultiplied colour as it
+// is, alpha 1. Files of it keep what straight alpha cannot hold (below).
+Image opaque_over_black(const Image& image);
+
+// Light a straight-alpha file (what PNG and TIFF with unassociated alpha hold) cannot keep:
+// where the premultiplied colour exceeds alpha (glowing material that absorbs little or
+// nothing: vvis's box materials emit independently of their absorption), the file's colour
+// is clipped at 1, and where alpha is 0 it is lost. pixels: those exceeding alpha by more
+// than 1/255 in some channel; fraction: the colour above alpha over all colour (RGB sums).
+// opaque_over_black keeps all of it.
+struct StraightAlphaLoss {
+    int64_t pixels = 0;
+    double fraction = 0;
+};
+StraightAlphaLoss straight_alpha_loss(const Image& image);
+
 // Chooses by extension: .png (bits must be 8), .tif/.tiff (bits 8 or 16). An unknown
 // extension or an unsupported bit depth is an InputError naming the path and the field.
 void write_image(const Image& image, const std::string& path, int bits = 8);
