@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "classify/suggest.h"
+#include "core/generators.h"
 #include "test_util.h"
 
 namespace vvis {
@@ -22,6 +23,18 @@ TEST(ClassifySuggest, NestedSpheresGiveBothBoundaries) {
     EXPECT_NEAR(values[0], 50, bin_width);
     EXPECT_NEAR(values[1], 150, bin_width);
     EXPECT_EQ(s[0].score, 1.0);
+}
+
+// Two flux maxima whose refinement lands on the same boundary gave the same isovalue twice
+// (the 8^3 test sphere: 22.4121 ranked 1 and 2); now they are one suggestion.
+TEST(ClassifySuggest, SuggestionsAreDistinct) {
+    for (int n : {8, 16, 32}) {
+        const std::vector<IsovalueSuggestion> s = suggest_isovalues(make_test_sphere(n), 4);
+        ASSERT_FALSE(s.empty()) << n;
+        for (size_t i = 0; i < s.size(); ++i)
+            for (size_t j = i + 1; j < s.size(); ++j)
+                EXPECT_GT(std::fabs(s[i].stored - s[j].stored), 255.0 / 256.0) << n;
+    }
 }
 
 TEST(ClassifySuggest, ConstantVolumeHasNoSuggestion) {

@@ -288,7 +288,11 @@ TEST(Cli, TiffSlicesOfDifferentSizes) {
 
 TEST(Cli, BadArgumentsExitWith2) {
     EXPECT_EQ(run_vvis("").status, 2);
-    EXPECT_EQ(run_vvis("frobnicate").status, 2);
+    const test::RunResult unknown = run_vvis("frobnicate");
+    EXPECT_EQ(unknown.status, 2);
+    EXPECT_NE(unknown.output.find("unknown command 'frobnicate'"), std::string::npos)
+        << unknown.output;
+    EXPECT_NE(unknown.output.find("render"), std::string::npos) << unknown.output;
     EXPECT_EQ(run_vvis("info").status, 2);
     const test::RunResult spacing =
         run_vvis("info --spacing 1,nan,1 " + quoted(shared_data("nut.nhdr")));
@@ -386,6 +390,15 @@ TEST(Cli, ConvertSaysWhatAFormatCannotKeep) {
     EXPECT_EQ(r.status, 0) << r.output;
     EXPECT_NE(r.output.find("warning: "), std::string::npos) << r.output;
     EXPECT_NE(r.output.find("0..4095"), std::string::npos) << r.output;
+    // .den has no spacing (dipy's is 4, 4, 5), a .raw no header: both said.
+    r = run_vvis("convert " + quoted(shared_data("nut.nhdr")) + " --spacing 1,1,2 -o " +
+                 quoted(dir.file("n.den")));
+    EXPECT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("no place for the spacing"), std::string::npos) << r.output;
+    r = convert("d.raw", "");
+    EXPECT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("--raw 58x58x24:uint16:little --spacing 4,4,5"), std::string::npos)
+        << r.output;
     // .fld keeps uint16 (as short, with a comment vvis reads back).
     ASSERT_EQ(convert("u.fld", "").status, 0);
     EXPECT_NE(run_vvis("info " + quoted(dir.file("u.fld"))).output.find("uint16 (16 bits"),

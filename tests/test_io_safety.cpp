@@ -2,7 +2,8 @@
 // .dat): an existing data file the user made is never replaced by a header's writer, a
 // write-protected output is refused, a header naming itself as its data is refused, and a
 // '%' in a file name is a name, not a pattern. Also: non-finite float voxels are density 0
-// everywhere (the density map, the gradients' density_of and the histograms alike).
+// everywhere (the density map, the gradients' density_of and the histograms alike), and
+// geometry a reader does not keep as given is reported as a warning note.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -134,6 +135,44 @@ TEST(DataFileNames, PercentInANameIsANameNotAPattern) {
                      "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n"
                      "data file: s%03d.raw 1 2 1\n");
     expect_input_error([&] { read_volume(dir.file("p.nhdr")); }, "p.nhdr", "data file");
+}
+
+bool has_warning(const Volume& v, const std::string& key, const std::string& text) {
+    for (const VolumeNote& n : v.notes)
+        if (n.warning && n.key == key && n.text.find(text) != std::string::npos) return true;
+    return false;
+}
+
+TEST(GeometryNotes, SpacingAndOrientationNotKeptAsGivenAreWarnings) {
+    TempDir dir;
+    const std::string voxels(64, '\0');
+    test::write_text(dir.file("s.nrrd"),
+                     "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 4 4 4\n"
+                     "spacings: nan -2 1\nencoding: raw\n\n" +
+                         voxels);
+    const Volume n = read_volume(dir.file("s.nrrd"));
+    EXPECT_EQ(n.spacing().x, 1.0);
+    EXPECT_EQ(n.spacing().y, 2.0);
+    EXPECT_TRUE(has_warning(n, "spacing", "axis 0: spacing nan"));
+    EXPECT_TRUE(has_warning(n, "spacing", "axis 1: spacing -2 flips the axis"));
+    test::write_text(dir.file("o.nrrd"),
+                     "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 4 4 4\nspace: 3D-right-handed\n"
+                     "space directions: (0.6,0.8,0) (0,0,1) (0,2,0)\nencoding: raw\n\n" +
+                         voxels);
+    const Volume o = read_volume(dir.file("o.nrrd"));
+    EXPECT_DOUBLE_EQ(o.spacing().x, 1.0);
+    EXPECT_TRUE(has_warning(o, "orientation", "oblique space directions"));
+    test::write_text(dir.file("m.mhd"),
+                     "ObjectType = Image\nNDims = 3\nDimSize = 4 4 4\nElementType = MET_UCHAR\n"
+                     "TransformMatrix = 0 1 0 1 0 0 0 0 1\nElementDataFile = LOCAL\n" +
+                         voxels);
+    EXPECT_TRUE(has_warning(read_volume(dir.file("m.mhd")), "orientation", "TransformMatrix"));
+    // The plain headers vvis writes carry no such note.
+    write_volume(pattern_volume(VoxelType::UInt8), dir.file("plain.nrrd"));
+    write_volume(pattern_volume(VoxelType::UInt8), dir.file("plain.mha"));
+    write_volume(pattern_volume(VoxelType::UInt8), dir.file("plain.nii"));
+    for (const char* name : {"plain.nrrd", "plain.mha", "plain.nii"})
+        EXPECT_TRUE(read_volume(dir.file(name)).notes.empty()) << name;
 }
 
 TEST(NonFiniteVoxels, AreDensityZeroInEveryPath) {

@@ -71,7 +71,7 @@ void add_convert_command(CLI::App& app) {
                          "and .nii.gz keep them)\n",
                          out->c_str(), v.rescale_slope(), v.rescale_intercept());
         for (const VolumeNote& n : v.notes)
-            if (n.key == "orientation" || n.key == "origin")
+            if (!n.warning && (n.key == "orientation" || n.key == "origin"))  // DICOM's
                 std::fprintf(stderr,
                              "vvis: warning: %s keeps the voxel grid and spacing, not the "
                              "input's %s (%s)\n",

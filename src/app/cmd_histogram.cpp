@@ -40,8 +40,14 @@ void add_histogram_command(CLI::App& app) {
             throw InputError(path, "--output", "needs a .png or .csv file name");
         };
         const char out_kind = kind(*out);
-        if (!csv->empty() && kind(*csv) != 'c')
+        if (!csv->empty() && !io::iends_with(*csv, ".csv"))
             throw InputError(*csv, "--csv", "needs a .csv file name");
+        // Options the chosen histogram does not use: said, not silently dropped.
+        if (!*two_d && *gradient != "central")
+            std::fprintf(stderr, "vvis: warning: --gradient applies to --2d only: ignored\n");
+        if (*linear && (*two_d || out_kind == 'c'))
+            std::fprintf(stderr,
+                         "vvis: warning: --linear applies to the 1D picture only: ignored\n");
         const GradientFilter filter = parse_gradient_option(*gradient);
         const Volume v = read_volume(*files, to_read_options(*input));
         std::vector<std::string> inputs = v.files;

@@ -2,6 +2,7 @@
 // message naming the file and the field), 1 for internal failure (DESIGN.md section 8).
 #include <cstdio>
 #include <exception>
+#include <string>
 
 #include "app/commands.h"
 #include "core/error.h"
@@ -35,6 +36,21 @@ int main(int argc, char** argv) {
 #ifdef VVIS_HAVE_VIEWER
     vvis::app::add_view_command(app);
 #endif
+    // A first word that is no option and no command: named, with the commands (CLI11 would
+    // only say that a subcommand is required).
+    if (argc > 1 && argv[1][0] != '-') {
+        bool known = false;
+        std::string names;
+        for (const CLI::App* sub : app.get_subcommands({})) {
+            known = known || sub->get_name() == argv[1];
+            names += (names.empty() ? "" : ", ") + sub->get_name();
+        }
+        if (!known) {
+            std::fprintf(stderr, "vvis: unknown command '%s'; the commands: %s (vvis --help)\n",
+                         argv[1], names.c_str());
+            return 2;
+        }
+    }
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

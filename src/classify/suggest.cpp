@@ -124,12 +124,18 @@ std::vector<IsovalueSuggestion> suggest_isovalues(const Volume& vol, int count, 
     }
     std::sort(order.begin(), order.end(),
               [&](int a, int b) { return h.flux[size_t(a)] > h.flux[size_t(b)]; });
-    if (int(order.size()) > count) order.resize(size_t(count));
     std::vector<IsovalueSuggestion> out;
     const double best = order.empty() ? 1.0 : h.flux[size_t(order.front())];
+    const double bin_width = h.edge(1) - h.edge(0);
     for (int b : order) {
+        if (int(out.size()) >= count) break;
         const double score = h.flux[size_t(b)];
         const double refined = refine_threshold(h, b, std::max(2, bins / 8));
+        // Two maxima refined onto the same boundary are one suggestion (the better one).
+        bool seen = false;
+        for (const IsovalueSuggestion& o : out)
+            seen = seen || std::fabs(o.stored - refined) < bin_width;
+        if (seen) continue;
         IsovalueSuggestion s;
         s.stored = refined;
         s.data = vol.to_data_units(s.stored);

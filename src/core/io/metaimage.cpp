@@ -127,6 +127,24 @@ Volume read_metaimage(const std::string& path) {
         check_spacing(spacing, path, spacing_entry->key);
     }
 
+    std::vector<VolumeNote> notes;
+    for (const char* key : {"TransformMatrix", "Rotation", "Orientation"}) {
+        const Entry* e = find_entry(h, key);
+        if (!e) continue;
+        const std::vector<std::string> t = split_ws(e->value);
+        bool is_identity = t.size() == 9;
+        for (size_t i = 0; is_identity && i < 9; ++i) {
+            double v = 0;
+            is_identity = parse_double(t[i], &v) && v == (i % 4 == 0 ? 1.0 : 0.0);
+        }
+        if (!is_identity)
+            notes.push_back({"orientation",
+                             e->key + " = " + e->value +
+                                 ": vvis keeps the voxel grid and spacing, not the orientation",
+                             true});
+        break;  // synonyms: the first given
+    }
+
     Endian endian = Endian::Little;
     const Entry* msb = find_entry(h, "BinaryDataByteOrderMSB");
     if (!msb) msb = find_entry(h, "ElementByteOrderMSB");
@@ -211,6 +229,7 @@ Volume read_metaimage(const std::string& path) {
     }
     vol.update_value_range();
     vol.format = "metaimage";
+    vol.notes = std::move(notes);
     vol.source = path;
     vol.files = {path};
     if (data_path != path) vol.files.push_back(data_path);

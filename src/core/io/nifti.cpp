@@ -172,12 +172,17 @@ Volume read_nifti(const std::string& path) {
     // Spacing: |pixdim[1..3]| (the sign belongs to the orientation, not the size). NaN or
     // infinity is an error; 0 means "not recorded" (Analyze-era writers) and is read as 1.
     double axis[3];
+    std::vector<VolumeNote> notes;
     for (int a = 0; a < 3; ++a) {
         const float p = h.f32(76 + 4 * size_t(a + 1));
         if (!std::isfinite(p))
             throw InputError(path, "pixdim",
                              "pixdim[" + std::to_string(a + 1) + "] must be a finite number");
         axis[a] = p == 0 ? 1.0 : std::fabs(double(p));
+        if (p == 0)
+            notes.push_back({"spacing",
+                             "pixdim[" + std::to_string(a + 1) + "] is 0 (not recorded): 1 assumed",
+                             true});
     }
     const Spacing spacing{axis[0], axis[1], axis[2]};
     check_spacing(spacing, path, "pixdim");
@@ -221,6 +226,7 @@ Volume read_nifti(const std::string& path) {
 
     vol.update_value_range();
     vol.format = "nifti";
+    vol.notes = std::move(notes);
     vol.source = path;
     vol.files = {path};
     return vol;

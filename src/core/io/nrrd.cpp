@@ -148,8 +148,9 @@ Encoding parse_encoding(const std::string& path, const Field& f) {
 }
 
 // Parses `space directions`: three entries, each "none" or a vector "(x,y,z)" of any
-// dimension. Returns the vector lengths, NaN for "none".
-std::vector<double> parse_space_directions(const std::string& path, const Field& f) {
+// dimension. Returns the vector lengths, NaN for "none"; *oblique is set where a vector has
+// more than one non-zero component (an orientation vvis does not keep).
+std::vector<double> parse_space_directions(const std::string& path, const Field& f, bool* oblique) {
     std::vector<double> lengths;
     const std::string& s = f.value;
     const std::string bad = "needs 3 vectors like (1,0,0) or 'none', got '" + s + "'";
@@ -168,7 +169,7 @@ std::vector<double> parse_space_directions(const std::string& path, const Field&
         const std::string inner = s.substr(i + 1, close - i - 1);
         double sum = 0;
         size_t start = 0;
-        int components = 0;
+        int components = 0, nonzero = 0;
         while (true) {
             const size_t comma = inner.find(',', start);
             const std::string token = trim(inner.substr(
@@ -177,10 +178,12 @@ std::vector<double> parse_space_directions(const std::string& path, const Field&
             if (!parse_double(token, &v)) throw InputError(path, f.name, bad);
             sum += v * v;
             ++components;
+            nonzero += v != 0;
             if (comma == std::string::npos) break;
             start = comma + 1;
         }
         if (components < 1) throw InputError(path, f.name, bad);
+        if (nonzero > 1) *oblique = true;
         lengths.push_back(std::sqrt(sum));
         i = close + 1;
     }
@@ -188,11 +191,22 @@ std::vector<double> parse_space_directions(const std::string& path, const Field&
     return lengths;
 }
 
-Spacing parse_spacing(const std::string& path, const NrrdHeader& h) {
+// The spacing, and in notes what of the header's geometry was not kept as given (warnings,
+// printed by vvis info and convert).
+Spacing parse_spacing(const std::string& path, const NrrdHeader& h,
+                      std::vector<VolumeNote>* notes) {
     double axis[3] = {1, 1, 1};
     bool known[3] = {false, false, false};
-    if (const Field* f = find_field(h, "spacedirections")) {
-        const std::vector<double> lengths = parse_space_directions(path, *f);
+    const Field* directions = find_field(h, "spacedirections");
+    if (const Field* f = directions) {
+        bool oblique = false;
+        const std::vector<double> lengths = parse_space_directions(path, *f, &oblique);
+        if (oblique)
+            notes->push_back({"orientation",
+                              "oblique space directions (" + f->value +
+                                  "): vvis keeps their lengths as the spacing, not the "
+                                  "orientation",
+                              true});
         for (int a = 0; a < 3; ++a) {
             if (std::isnan(lengths[a])) continue;
             if (!(lengths[a] > 0))
@@ -205,12 +219,28 @@ Spacing parse_spacing(const std::string& path, const NrrdHeader& h) {
         const std::vector<std::string> tokens = split_ws(f->value);
         if (tokens.size() != 3)
             throw InputError(path, f->name, "needs 3 numbers, got '" + f->value + "'");
+        if (directions)
+            notes->push_back({"spacing",
+                              "both 'spacings' and 'space directions' are given (NRRD allows "
+                              "one): the directions' lengths are used",
+                              true});
         for (int a = 0; a < 3; ++a) {
-            if (known[a] || to_lower(tokens[a]) == "nan") continue;  // NaN: unknown spacing
+            const std::string name = "axis " + std::to_string(a);
+            if (known[a]) continue;
+            if (to_lower(tokens[a]) == "nan") {  // NaN: unknown spacing
+                notes->push_back({"spacing", name + ": spacing nan (unknown), 1 assumed", true});
+                continue;
+            }
             double v;
-            if (!parse_double(tokens[a], &v))
-                throw InputError(path, f->name, "needs 3 numbers, got '" + f->value + "'");
+            if (!parse_double(tokens[a], &v) || !std::isfinite(v))
+                throw InputError(path, f->name, "needs 3 finite numbers, got '" + f->value + "'");
             axis[a] = std::fabs(v);  // a negative spacing flips the axis; vvis keeps its size
+            if (v < 0)
+                notes->push_back({"spacing",
+                                  name + ": spacing " + tokens[a] +
+                                      " flips the axis; vvis keeps its size and draws it "
+                                      "unflipped",
+                                  true});
         }
     }
     const Spacing spacing{axis[0], axis[1], axis[2]};
@@ -288,7 +318,8 @@ Volume read_nrrd(const std::string& path) {
             path, "endian",
             "required for " + std::string(voxel_type_name(type)) + " data, but missing");
     }
-    const Spacing spacing = parse_spacing(path, h);
+    std::vector<VolumeNote> notes;
+    const Spacing spacing = parse_spacing(path, h, &notes);
     const int64_t line_skip = parse_skip(path, h, "lineskip", 0);
     const int64_t byte_skip = parse_skip(path, h, "byteskip", -1);
 
@@ -373,6 +404,7 @@ Volume read_nrrd(const std::string& path) {
     if (bits_stored && type == VoxelType::UInt16) vol.set_bits_stored(bits_stored);
     vol.update_value_range();
     vol.format = "nrrd";
+    vol.notes = std::move(notes);
     vol.source = path;
     vol.files = {path};
     if (data_path != path) vol.files.push_back(data_path);
