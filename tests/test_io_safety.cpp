@@ -161,7 +161,14 @@ TEST(GeometryNotes, SpacingAndOrientationNotKeptAsGivenAreWarnings) {
                          voxels);
     const Volume o = read_volume(dir.file("o.nrrd"));
     EXPECT_DOUBLE_EQ(o.spacing().x, 1.0);
-    EXPECT_TRUE(has_warning(o, "orientation", "oblique space directions"));
+    EXPECT_TRUE(has_warning(o, "orientation", "are not the axes in order"));
+    test::write_text(dir.file("axes.nrrd"),
+                     "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 4 4 4\nspace: 3D-right-handed\n"
+                     "space directions: (0.5,0,0) (0,0.5,0) (0,0,2)\nencoding: raw\n\n" +
+                         voxels);
+    const Volume axes = read_volume(dir.file("axes.nrrd"));
+    EXPECT_EQ(axes.spacing().z, 2.0);
+    EXPECT_TRUE(axes.notes.empty());
     test::write_text(dir.file("m.mhd"),
                      "ObjectType = Image\nNDims = 3\nDimSize = 4 4 4\nElementType = MET_UCHAR\n"
                      "TransformMatrix = 0 1 0 1 0 0 0 0 1\nElementDataFile = LOCAL\n" +

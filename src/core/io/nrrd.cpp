@@ -148,8 +148,9 @@ Encoding parse_encoding(const std::string& path, const Field& f) {
 }
 
 // Parses `space directions`: three entries, each "none" or a vector "(x,y,z)" of any
-// dimension. Returns the vector lengths, NaN for "none"; *oblique is set where a vector has
-// more than one non-zero component (an orientation vvis does not keep).
+// dimension. Returns the vector lengths, NaN for "none"; *oblique is set where the vectors
+// are not the positive axes in order (a rotation, flip or permutation: an orientation vvis
+// does not keep).
 std::vector<double> parse_space_directions(const std::string& path, const Field& f, bool* oblique) {
     std::vector<double> lengths;
     const std::string& s = f.value;
@@ -178,6 +179,7 @@ std::vector<double> parse_space_directions(const std::string& path, const Field&
             if (!parse_double(token, &v)) throw InputError(path, f.name, bad);
             sum += v * v;
             ++components;
+            if (v != 0 && (components != int(lengths.size()) + 1 || v < 0)) *oblique = true;
             nonzero += v != 0;
             if (comma == std::string::npos) break;
             start = comma + 1;
@@ -203,9 +205,9 @@ Spacing parse_spacing(const std::string& path, const NrrdHeader& h,
         const std::vector<double> lengths = parse_space_directions(path, *f, &oblique);
         if (oblique)
             notes->push_back({"orientation",
-                              "oblique space directions (" + f->value +
-                                  "): vvis keeps their lengths as the spacing, not the "
-                                  "orientation",
+                              "space directions " + f->value +
+                                  " are not the axes in order: vvis keeps their lengths as the "
+                                  "spacing, not the orientation",
                               true});
         for (int a = 0; a < 3; ++a) {
             if (std::isnan(lengths[a])) continue;
