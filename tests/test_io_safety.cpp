@@ -182,6 +182,24 @@ TEST(GeometryNotes, SpacingAndOrientationNotKeptAsGivenAreWarnings) {
         EXPECT_TRUE(read_volume(dir.file(name)).notes.empty()) << name;
 }
 
+TEST(GeometryNotes, BytesBeyondTheVoxelsAreAWarning) {
+    TempDir dir;
+    test::write_text(dir.file("big.raw"), std::string(1000, '\0'));
+    test::write_text(dir.file("big.dat"), "ObjectFileName: big.raw\nResolution: 8 8 8\n");
+    EXPECT_TRUE(has_warning(read_volume(dir.file("big.dat")), "data size", "the last 488"));
+    test::write_text(dir.file("big.mhd"),
+                     "ObjectType = Image\nNDims = 3\nDimSize = 8 8 8\nElementType = MET_UCHAR\n"
+                     "ElementDataFile = big.raw\n");
+    EXPECT_TRUE(has_warning(read_volume(dir.file("big.mhd")), "data size", "the last 488"));
+    test::write_text(dir.file("big.nhdr"),
+                     "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 8 8 8\nencoding: raw\n"
+                     "data file: big.raw\n");
+    EXPECT_TRUE(has_warning(read_volume(dir.file("big.nhdr")), "data size", "the last 488"));
+    test::write_text(dir.file("exact.raw"), std::string(512, '\0'));
+    test::write_text(dir.file("exact.dat"), "ObjectFileName: exact.raw\nResolution: 8 8 8\n");
+    EXPECT_TRUE(read_volume(dir.file("exact.dat")).notes.empty());
+}
+
 TEST(NonFiniteVoxels, AreDensityZeroInEveryPath) {
     const float inf = std::numeric_limits<float>::infinity();
     Volume v({4, 2, 2}, VoxelType::Float32);

@@ -191,6 +191,7 @@ Volume read_dat(const std::string& path) {
     if (format.type == VoxelType::UInt16) vol.set_bits_stored(format.bits_stored);
     vol.update_value_range();
     vol.format = "dat";
+    note_trailing_bytes(&vol.notes, raw, raw_size, need);
     vol.source = path;
     vol.files = {path, raw};
     return vol;

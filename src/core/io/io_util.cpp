@@ -390,6 +390,17 @@ HeaderScan scan_header_lines(const std::string& path, uint64_t max_bytes,
     }
 }
 
+void note_trailing_bytes(std::vector<VolumeNote>* notes, const std::string& data_path,
+                         uint64_t data_size, uint64_t voxels_end) {
+    if (data_size <= voxels_end) return;
+    notes->push_back({"data size",
+                      "'" + basename(data_path) + "' has " + std::to_string(data_size) +
+                          " bytes; the voxels end at byte " + std::to_string(voxels_end) +
+                          ", the last " + std::to_string(data_size - voxels_end) +
+                          " are not read (check the header's dimensions and type)",
+                      true});
+}
+
 bool is_file_pattern(const std::vector<std::string>& tokens) {
     if (tokens.size() < 4 || tokens.size() > 5 || tokens[0].find('%') == std::string::npos)
         return false;

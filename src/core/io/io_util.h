@@ -130,6 +130,12 @@ HeaderScan scan_header_lines(
     const std::string& path, uint64_t max_bytes, const std::function<void()>& restart,
     const std::function<bool(const std::string& line, uint64_t next)>& on_line);
 
+// A warning note when a data file holds more bytes after the voxels than the header
+// accounts for (bytes - end of the voxels): often a header whose dimensions or type are
+// wrong. Appended to notes; nothing when there are none.
+void note_trailing_bytes(std::vector<VolumeNote>* notes, const std::string& data_path,
+                         uint64_t data_size, uint64_t voxels_end);
+
 // Whether a data-file field's tokens are a file pattern: "FORMAT MIN MAX STEP [SUBDIM]"
 // with a printf conversion in FORMAT and integers after it (NRRD's "data file", MetaImage's
 // ElementDataFile). A lone name with a '%' in it is a file name ("pc%d.raw").

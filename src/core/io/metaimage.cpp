@@ -197,6 +197,7 @@ Volume read_metaimage(const std::string& path) {
         check_memory(bytes, path, dim_size.key);
         vol = Volume(dims, type, spacing);
         read_voxels(data_path, offset, endian, vol, "ElementDataFile");
+        note_trailing_bytes(&notes, data_path, data_size, offset + bytes);
     } else {
         const uint64_t offset = start + uint64_t(header_size);
         if (offset > data_size)

@@ -383,6 +383,7 @@ Volume read_nrrd(const std::string& path) {
         check_memory(bytes, path, sizes_field.name);
         vol = Volume(dims, type, spacing);
         read_voxels(data_path, offset, endian, vol, data_field);
+        note_trailing_bytes(&notes, data_path, data_size, offset + bytes);
     } else {
         if (byte_skip == -1)
             throw InputError(path, "byte skip",
