@@ -406,6 +406,26 @@ TEST(CpuRender, SegmentIntegrationSeesEveryItem) {
     }
 }
 
+// mip, minip and xray show densities: a lit TF's gradients (16 bytes per voxel) are not made
+// for them; iso makes its own normals' gradients.
+TEST(CpuRender, RenderersThatIgnoreTheTfDoNotPayForItsGradients) {
+    const Volume v = make_marschner_lobb(16);
+    register_cpu_renderers();
+    for (const char* name : {"mip", "minip", "xray", "iso", "first-hit", "raycast-1"}) {
+        const std::unique_ptr<Renderer> r = create_renderer(name);
+        SceneOptions so;
+        so.need_gradients = r->needs_gradients();
+        so.tf_gradients = r->uses_transfer_function();
+        const Scene scene = prepare_scene(v, test::ramp_tf(0.3), so);  // lit
+        const bool tf_free = std::string(name) == "mip" || std::string(name) == "minip" ||
+                             std::string(name) == "xray";
+        EXPECT_EQ(scene.gradients == nullptr, tf_free) << name;
+        EXPECT_EQ(r->uses_transfer_function(),
+                  std::string(name) == "first-hit" || std::string(name) == "raycast-1")
+            << name;
+    }
+}
+
 TEST(CpuRender, BadViewsAreRejected) {
     const Volume v = make_constant({4, 4, 4}, VoxelType::UInt8, 10);
     const Scene scene = prepare_scene(v, TransferFunction{});

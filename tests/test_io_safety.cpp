@@ -105,6 +105,20 @@ TEST(OutputSafety, WriteProtectedOutputIsRefused) {
     EXPECT_EQ(write_as_unprivileged(kept, dir.file("new.nrrd")), 0);
 }
 
+TEST(OutputSafety, ASymlinkedOutputIsWrittenWhereItPoints) {
+    TempDir dir;
+    ASSERT_EQ(::mkdir(dir.file("store").c_str(), 0755), 0);
+    const Volume first = pattern_volume(VoxelType::UInt8, {4, 4, 4});
+    write_volume(first, dir.file("store/real.nrrd"));
+    ASSERT_EQ(::symlink("store/real.nrrd", dir.file("link.nrrd").c_str()), 0);
+    const Volume second = pattern_volume(VoxelType::Int16, {3, 2, 2});
+    write_volume(second, dir.file("link.nrrd"));
+    struct stat st;
+    ASSERT_EQ(::lstat(dir.file("link.nrrd").c_str(), &st), 0);
+    EXPECT_TRUE(S_ISLNK(st.st_mode));  // the link stays a link
+    expect_same_volume(read_volume(dir.file("store/real.nrrd")), second);
+}
+
 TEST(BadHeader, DataFileNamingTheHeaderItselfIsRefused) {
     TempDir dir;
     test::write_text(dir.file("self.dat"),

@@ -123,11 +123,14 @@ void run(const BenchOptions& o) {
                   ref_stats.total_ms, (long long)ref_stats.samples,
                   (long long)ref_stats.bricks_skipped, (long long)ref_stats.rays_terminated);
     md += line;
+    // The reference was rendered above: the count is of the others.
+    const size_t total = size_t(std::count_if(
+        names.begin(), names.end(), [](const std::string& n) { return n != "reference"; }));
     size_t done = 0;
     for (const std::string& name : names) {
-        ++done;
         if (name == "reference") continue;
-        std::fprintf(stderr, "bench: [%zu/%zu] %s\n", done, names.size(), name.c_str());
+        ++done;
+        std::fprintf(stderr, "bench: [%zu/%zu] %s\n", done, total, name.c_str());
         std::unique_ptr<Renderer> r;
         try {
             r = create_renderer(name);

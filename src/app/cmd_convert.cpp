@@ -38,10 +38,7 @@ void add_convert_command(CLI::App& app) {
         check_gzip_output(*out, *gzip);
         const auto t0 = std::chrono::steady_clock::now();
         Volume v = read_volume(*files, to_read_options(*input));
-        for (const VolumeNote& n : v.notes)
-            if (n.warning)
-                std::fprintf(stderr, "vvis: warning: %s: %s: %s\n", v.source.c_str(), n.key.c_str(),
-                             n.text.c_str());
+        print_volume_warnings(v);
         if (*bits) {
             if (v.type() != VoxelType::UInt16)
                 throw InputError(*out, "--bits", "applies to uint16 volumes only");

@@ -250,6 +250,7 @@ void run(const RenderOptions& o) {
 
     const auto t0 = std::chrono::steady_clock::now();
     const Volume v = read_volume(o.files, to_read_options(o.input));
+    print_volume_warnings(v);
     {  // No output onto an input (the volume's data files and slices, the TF) or another one.
         std::vector<std::string> inputs = v.files;
         inputs.insert(inputs.end(), o.files.begin(), o.files.end());
@@ -260,8 +261,13 @@ void run(const RenderOptions& o) {
         outputs.push_back({o.stats, "--stats"});
         check_outputs(inputs, outputs);
     }
-    TransferFunction tf =
-        o.tf.empty() ? automatic_transfer_function(v) : load_transfer_function(o.tf);
+    // A renderer that shows the densities themselves gets no automatic TF (its isovalues
+    // take seconds on a big volume) and computes nothing the TF would need.
+    const bool uses_tf = renderer->uses_transfer_function();
+    ignored(!uses_tf && !o.tf.empty(), "--tf", "it shows the densities, not the transfer function");
+    TransferFunction tf = !uses_tf       ? TransferFunction{}
+                          : o.tf.empty() ? automatic_transfer_function(v)
+                                         : load_transfer_function(o.tf);
     // The pre-integration tables are over (front, back) density: a TF over gradient length
     // as well is rendered as if its items covered every gradient length.
     if ((o.renderer == "raycast-preint" || (o.renderer == "texture-preint" && !o.gradient_aware)) &&
@@ -290,6 +296,7 @@ void run(const RenderOptions& o) {
     }
     SceneOptions so;
     so.need_gradients = renderer->needs_gradients();
+    so.tf_gradients = uses_tf;
     so.gradient_filter = gradient_filter;
     const Scene scene = prepare_scene(v, std::move(tf), so);
     const double setup_ms =

@@ -49,6 +49,9 @@ void print_tf(const TransferFunction& tf) {
                 t.ramp ? "linear ramp" : "constant");
             print_rgb("colour", t.color);
             std::printf("    opacity      %g\n", t.opacity);
+            std::printf("    shading      ambient %g diffuse %g specular %g exponent %g\n",
+                        t.shading.ambient, t.shading.diffuse, t.shading.specular,
+                        t.shading.exponent);
         }
     }
 }

@@ -30,6 +30,8 @@ struct InputOptions {
 };
 void add_input_options(CLI::App& cmd, InputOptions& options);
 ReadOptions to_read_options(const InputOptions& options);
+// Prints the reader's warning notes (Volume::notes) on stderr: "vvis: warning: FILE: KEY: TEXT".
+void print_volume_warnings(const Volume& v);
 
 // Parses "X,Y,Z" (three finite positive numbers); throws InputError naming `field`.
 Spacing parse_spacing(const std::string& text, const std::string& field);

@@ -20,6 +20,13 @@ void add_input_options(CLI::App& cmd, InputOptions& options) {
                    "SeriesInstanceUID or by its number in the list `vvis info` prints");
 }
 
+void print_volume_warnings(const Volume& v) {
+    for (const VolumeNote& n : v.notes)
+        if (n.warning)
+            std::fprintf(stderr, "vvis: warning: %s: %s: %s\n", v.source.c_str(), n.key.c_str(),
+                         n.text.c_str());
+}
+
 ReadOptions to_read_options(const InputOptions& options) {
     ReadOptions r;
     r.raw_description = options.raw;

@@ -121,6 +121,11 @@ void Viewer::show_error(const std::string& message) {
     std::fprintf(stderr, "vvis view: %s\n", message.c_str());
 }
 
+void Viewer::show_warning(const std::string& message) {
+    warning_ = message;
+    std::fprintf(stderr, "vvis view: warning: %s\n", message.c_str());
+}
+
 namespace {
 
 // The viewer's scenes: gradients always (iso and first-hit shade; they exist anyway for the
@@ -282,6 +287,9 @@ void Viewer::set_tf_path(const std::string& path) {
 void Viewer::save_tf(const std::string& path) {
     try {
         if (path.empty()) throw InputError("transfer function", "file", "no file name given");
+        // Never onto the open volume's files (its header, data file, series slices), as the
+        // command line refuses it too.
+        if (volume_) io::check_not_an_input(path, "transfer function", volume_->files);
         save_transfer_function(edited_tf_, path);
         set_tf_path(path);
     } catch (const std::exception& e) {
@@ -439,7 +447,14 @@ bool Viewer::settled() const {
 void Viewer::save_screenshot(const std::string& path, bool transparent) {
     try {
         if (image_.empty()) throw InputError(path, "screenshot", "nothing rendered yet");
+        if (volume_) io::check_not_an_input(path, "screenshot", volume_->files);
         write_image(transparent ? image_ : opaque_over_black(image_), path);
+        // As vvis render: light that a straight-alpha file clips or loses is said.
+        const StraightAlphaLoss loss = straight_alpha_loss(image_);
+        if (transparent && loss.fraction > 0.01)
+            show_warning(path + ": saved, but " + std::to_string(int(100 * loss.fraction + 0.5)) +
+                         " % of the image's light glows brighter than its opacity and is clipped "
+                         "or lost with alpha: save it opaque (as shown) to keep it");
     } catch (const std::exception& e) {
         show_error(e.what());
     }

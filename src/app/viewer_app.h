@@ -102,6 +102,8 @@ class Viewer {
     void draw_material_editor();
     void request_render();
     void show_error(const std::string& message);
+    // Something done, but not quite as asked (shown in the status bar until dismissed).
+    void show_warning(const std::string& message);
     RenderSettings settings(bool preview) const;
     View view_for(bool preview) const;
     void upload_histograms();
@@ -157,6 +159,7 @@ class Viewer {
     bool show_brightness_ = false, manual_apply_ = false, quit_ = false;
     bool show_stats_ = false, screenshot_transparent_ = false;
     std::string error_;
+    std::string warning_;
     TransferFunction edited_tf_;  // the editor's copy (applied at once unless manual)
     int selected_ = -1, editing_ = -1;
     std::optional<TfItem> pending_;  // a new element in the material editor, not yet created

@@ -58,6 +58,11 @@ void Viewer::draw_menus() {
         ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "%s", error_.c_str());
         if (ImGui::SmallButton("dismiss")) error_.clear();
     }
+    if (!warning_.empty()) {
+        ImGui::Separator();
+        ImGui::TextColored(ImVec4(1, 0.85f, 0.3f, 1), "%s", warning_.c_str());
+        if (ImGui::SmallButton("ok")) warning_.clear();
+    }
     ImGui::EndMainMenuBar();
 }
 

@@ -9,6 +9,7 @@
 #include <mutex>
 #include <type_traits>
 
+#include "core/error.h"
 #include "core/progress.h"
 
 namespace vvis {
@@ -138,6 +139,16 @@ GradientField compute_gradients(const Volume& vol, GradientFilter filter) {
     if (vol.empty()) return field;
     const Dims n = vol.dims();
     field.dims = n;
+    // 16 bytes per voxel: checked before allocating, so that a volume whose gradients do not
+    // fit is an error naming the need, not the OOM killer minutes later.
+    const uint64_t bytes = uint64_t(vol.voxel_count()) * (sizeof(float3) + sizeof(float));
+    const uint64_t available = available_memory_bytes();
+    if (bytes > available)
+        throw InputError(vol.source.empty() ? std::string("volume") : vol.source, "gradients",
+                         "the gradient field needs " + std::to_string(bytes >> 20) +
+                             " MiB (16 bytes per voxel), " + std::to_string(available >> 20) +
+                             " MiB are available: use a TF without lighting or gradient ranges "
+                             "(and a renderer that reads no gradients), or a smaller volume");
     field.gradient.resize(size_t(vol.voxel_count()));
     field.length.resize(size_t(vol.voxel_count()));
 

@@ -15,6 +15,8 @@ class ProjectionRenderer : public Renderer {
     explicit ProjectionRenderer(Mode mode) : mode_(mode) {}
     std::string name() const override;
     bool needs_gradients() const override { return mode_ == Mode::FirstHit || mode_ == Mode::Iso; }
+    // Only first-hit colours its hits from the TF.
+    bool uses_transfer_function() const override { return mode_ == Mode::FirstHit; }
     Image render(const Scene& scene, const View& view, const RenderSettings& settings,
                  RenderStats* stats) override;
 

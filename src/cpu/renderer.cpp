@@ -93,7 +93,7 @@ Scene prepare_scene(const Volume& volume, TransferFunction tf, const SceneOption
     scene.box_max[2] = double(d.z - 1) * s.z;
     auto classification =
         std::make_shared<Classification>(std::move(tf), s.x, density_domain(volume));
-    if (options.need_gradients || classification->needs_gradients()) {
+    if (options.need_gradients || (options.tf_gradients && classification->needs_gradients())) {
         const GradientField* given = options.gradients.get();
         if (given && given->dims.x == d.x && given->dims.y == d.y && given->dims.z == d.z &&
             given->filter == options.gradient_filter)

@@ -155,6 +155,9 @@ struct Scene {
 
 struct SceneOptions {
     bool need_gradients = false;  // force gradients (iso shading, first-hit normals)
+    // false: the renderer does not read the TF (Renderer::uses_transfer_function), so what
+    // the TF needs (gradients for lighting or gradient ranges) is not computed for it.
+    bool tf_gradients = true;
     int brick_size = 8;
     // The volume's gradients from an earlier scene, reused when gradients are needed (the
     // viewer changes the TF without recomputing them). Must belong to the same volume; used
@@ -186,6 +189,10 @@ class Renderer {
     virtual std::string name() const = 0;
     // Does this renderer need gradients even when the TF does not (iso shading)?
     virtual bool needs_gradients() const { return false; }
+    // Does its image depend on the transfer function? mip, minip, xray and iso show the
+    // densities themselves: no automatic TF is made for them and the TF's gradients are not
+    // computed for them (SceneOptions::tf_gradients).
+    virtual bool uses_transfer_function() const { return true; }
     virtual Image render(const Scene& scene, const View& view, const RenderSettings& settings,
                          RenderStats* stats) = 0;
 };

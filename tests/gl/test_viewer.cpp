@@ -171,6 +171,27 @@ TEST(Viewer, BadFilesShowAnErrorAndKeepThePreviousVolume) {
     EXPECT_GT(alpha_sum(read_image(dir.file("still.png"))), 50);
 }
 
+// Saving the TF (or a screenshot) onto the open volume's own files is refused, as on the
+// command line; the volume stays as it was.
+TEST(Viewer, SavesNeverReplaceTheOpenVolume) {
+    if (!have_display()) GTEST_SKIP() << "no DISPLAY";
+    TempDir dir;
+    const std::string sample = std::string(VVIS_SOURCE_DIR) + "/data/brainsmall.dat";
+    const std::string copy = dir.file("head.dat");
+    ASSERT_EQ(std::system(("cp '" + sample + "' '" + copy + "' && cp '" + VVIS_SOURCE_DIR +
+                           "/data/brainsmall.raw' '" + dir.file("brainsmall.raw") + "'")
+                              .c_str()),
+              0);
+    const std::string before = read_text(copy);
+    const std::string script = "open " + copy + "\nwait\ntf-save " + copy +
+                               "\nexpect-error\ntf-save " + dir.file("brainsmall.raw") +
+                               "\nexpect-error\nquit\n";
+    const RunResult r = run_script(dir, script, 160, 120);
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_EQ(read_text(copy), before);
+    EXPECT_GT(read_binary(dir.file("brainsmall.raw")).size(), 1000u);
+}
+
 TEST(Viewer, ABadScriptValueNamesItsLine) {
     if (!have_display()) GTEST_SKIP() << "no DISPLAY";
     TempDir dir;

@@ -524,7 +524,26 @@ void write_temporary(const std::string& path, const std::string& tmp,
 }
 }  // namespace
 
-void write_files_atomic(const std::vector<AtomicFile>& files) {
+namespace {
+// The file a save of path writes: path itself, or where its chain of symbolic links ends
+// (a linked ~/.vis.conf or TF is updated where it lives, not replaced by a plain file).
+std::string link_target(const std::string& path) {
+    namespace fs = std::filesystem;
+    std::string p = path;
+    for (int hops = 0; hops < 40; ++hops) {
+        std::error_code ec;
+        if (!fs::is_symlink(fs::symlink_status(p, ec)) || ec) return p;
+        const fs::path target = fs::read_symlink(p, ec);
+        if (ec) return p;
+        p = target.is_absolute() ? target.string() : join_path(dirname(p), target.string());
+    }
+    throw InputError(path, "output", "too many levels of symbolic links");
+}
+}  // namespace
+
+void write_files_atomic(const std::vector<AtomicFile>& given) {
+    std::vector<AtomicFile> files = given;
+    for (AtomicFile& file : files) file.path = link_target(file.path);
     // A write-protected file is one its owner keeps (as cp and a shell's > refuse it); the
     // rename below would otherwise replace it regardless of its mode.
     for (const AtomicFile& file : files)

@@ -159,7 +159,8 @@ void check_data_file_free(const std::string& header_path, const std::string& dat
 // never leaves a half-written file under the final name. A kill mid-save leaves the
 // temporary (PATH.tmp-PID-N, never the final name); the next successful save of the same
 // path removes those whose process is gone. An existing path that is write-protected (for
-// this user) is an InputError, not replaced.
+// this user) is an InputError, not replaced. A path that is a symbolic link is written where
+// the link points (the link stays).
 void write_file_atomic(const std::string& path, const std::function<void(std::FILE*)>& write);
 
 // A file's identity: its device and inode where it exists (so links and other names of it
