@@ -91,6 +91,10 @@ void volume_seeds() {
             const std::string g = gz ? "-gzip" : "-raw";
             io::write_nrrd(v, g_tmp + "/a.nrrd", gz);
             seed("nrrd", n + g + "-attached", read(g_tmp + "/a.nrrd"));
+            // A fresh pair each time: the writer refuses a b.raw that b.nhdr does not name
+            // (left by the gzip round before it).
+            for (const char* f : {"/b.nhdr", "/b.raw", "/b.raw.gz"})
+                std::remove((g_tmp + f).c_str());
             io::write_nrrd(v, g_tmp + "/b.nhdr", gz);
             seed("nrrd", n + g + "-detached",
                  detached(text(g_tmp + "/b.nhdr"),

@@ -392,6 +392,41 @@ TEST(CpuRender, SkippingAgreesWithTheNearestBinOfTheMaterialTable) {
     expect_skipping_exact(scene, view, RenderSettings{}, {"raycast-1"}, "16-bit");
 }
 
+// A run of empty bricks costs two samples, whichever way the ray crosses it: a thin shell on
+// the 64^3 test sphere, seen along -z and along +z (before, positions on a brick's lower
+// face belonged to the brick being left, so each empty brick cost one sample more looking
+// along -z: here 14080 samples against 11766, 1.20x). Images as without skipping, at those
+// views and an oblique one.
+TEST(CpuRender, SkippingCostsTheSameInBothDirections) {
+    const Volume v = make_test_sphere(64);
+    TfItem it;
+    CurveItem c;
+    c.points = {{0.44, {1, 1, 1}, 0.0}, {0.5, {1, 0.8f, 0.6f}, 0.3}, {0.56, {1, 1, 1}, 0.0}};
+    it.shape = c;
+    TransferFunction tf;
+    tf.items = {it};
+    const Scene scene = prepare_scene(v, tf);
+    for (const char* name : {"raycast-2", "raycast-preint"}) {
+        int64_t samples[2] = {0, 0};
+        for (int i = 0; i < 2; ++i) {
+            View view = small_view(32, 32);
+            view.azimuth = i == 0 ? 0 : 180;
+            RenderStats st;
+            render(name, scene, view, RenderSettings{}, &st);
+            samples[i] = st.samples;
+            expect_skipping_exact(scene, view, RenderSettings{}, {name}, "shell");
+        }
+        EXPECT_LT(
+            double(std::max(samples[0], samples[1])) / double(std::min(samples[0], samples[1])),
+            1.1)
+            << name << ": " << samples[0] << " against " << samples[1];
+        std::printf("%s: %lld against %lld samples\n", name, (long long)samples[0],
+                    (long long)samples[1]);
+        expect_skipping_exact(scene, test::view_at(33, 21, 32), RenderSettings{}, {name},
+                              "oblique");
+    }
+}
+
 TEST(CpuRender, SegmentIntegrationSeesEveryItem) {
     const Volume v = make_constant({8, 8, 8}, VoxelType::UInt8, 200);
     TransferFunction tf;

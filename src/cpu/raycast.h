@@ -10,7 +10,13 @@
 // the ray function calls the brick irrelevant (for composite renderers: nothing in it can
 // be visible), it jumps to the first position past the brick and resumes one position
 // earlier, so the segment that enters the next brick is still integrated from its true
-// front sample. Positions never move, so skipping changes the work, not the image.
+// front sample. Where the first position past the brick lies in an irrelevant brick that
+// shares a face with it, the segment between them lies in the two (their union is a box)
+// and adds nothing, so the jump goes on from that brick: a run of empty bricks costs two
+// samples, not two per brick (the 512^3 sphere under a lit ramp, raycast-2 looking along
+// -z: 16.6 M samples, the same view from the other side 9.5 M, as positions on a brick's
+// lower face belong to that brick). Positions never move, so skipping changes the work, not
+// the image.
 //
 // Samples arrive without their gradient; a ray function that needs one (a visible sample
 // that is shaded, a visible segment) asks for it through the `gradient` callable, so empty
@@ -138,21 +144,51 @@ Image cast_rays(const RayFrame& frame, const View& view, bool skipping, const Sa
                                     std::clamp<int64_t>(int64_t(z * inv_bsize), 0, bmax[2]);
                                 const int64_t b = bricks->brick_index(bx, by, bz);
                                 if (!fn.relevant(b)) {
-                                    const double lo[3] = {double(bx * bsize), double(by * bsize),
-                                                          double(bz * bsize)};
-                                    const double hi[3] = {double((bx + 1) * bsize),
-                                                          double((by + 1) * bsize),
-                                                          double((bz + 1) * bsize)};
-                                    const double t_exit =
-                                        exit_distance(o, d, lo, hi, frame.spacing);
-                                    // First position beyond the brick, then one back.
-                                    int64_t next = int64_t(std::floor((t_exit - t0) / step)) + 1;
-                                    next = std::max(next, k + 1);
+                                    int64_t c[3] = {bx, by, bz};  // the brick being left
+                                    int64_t next = k + 1, last = k;
+                                    while (true) {
+                                        const double lo[3] = {double(c[0] * bsize),
+                                                              double(c[1] * bsize),
+                                                              double(c[2] * bsize)};
+                                        const double hi[3] = {double((c[0] + 1) * bsize),
+                                                              double((c[1] + 1) * bsize),
+                                                              double((c[2] + 1) * bsize)};
+                                        const double t_exit =
+                                            exit_distance(o, d, lo, hi, frame.spacing);
+                                        // First position beyond the brick.
+                                        next =
+                                            std::max(int64_t(std::floor((t_exit - t0) / step)) + 1,
+                                                     last + 1);
+                                        if (next >= count) break;
+                                        // Its brick: irrelevant and across one face, the
+                                        // jump goes on from there.
+                                        const double tn = position(next);
+                                        const double p[3] = {(o.x + d.x * tn) * inv_sp[0],
+                                                             (o.y + d.y * tn) * inv_sp[1],
+                                                             (o.z + d.z * tn) * inv_sp[2]};
+                                        int64_t n[3];
+                                        int moved = 0;
+                                        for (int a = 0; a < 3; ++a) {
+                                            n[a] = std::clamp<int64_t>(int64_t(p[a] * inv_bsize), 0,
+                                                                       bmax[a]);
+                                            const int64_t step_a = n[a] - c[a];
+                                            moved += step_a == 0
+                                                         ? 0
+                                                         : (step_a == 1 || step_a == -1 ? 1 : 2);
+                                        }
+                                        if (moved != 1 ||
+                                            fn.relevant(bricks->brick_index(n[0], n[1], n[2])))
+                                            break;
+                                        c[0] = n[0], c[1] = n[1], c[2] = n[2];
+                                        last = next;
+                                    }
+                                    // Then one back: the front of the segment that leaves the
+                                    // last skipped brick.
                                     if (next - 1 > k) {
                                         // Position k still ends the segment that enters the
-                                        // brick; the segments from k to next-1 lie inside it
-                                        // and add nothing, so the ray function forgets its
-                                        // front sample (gap) and resumes at next-1.
+                                        // brick; the segments from k to next-1 lie inside the
+                                        // skipped bricks and add nothing, so the ray function
+                                        // forgets its front sample (gap) and resumes at next-1.
                                         GridSample s =
                                             sampler.sample(settings.interpolation, x, y, z, false);
                                         ++n_samples;
