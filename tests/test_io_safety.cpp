@@ -160,27 +160,25 @@ bool has_warning(const Volume& v, const std::string& key, const std::string& tex
 TEST(GeometryNotes, SpacingAndOrientationNotKeptAsGivenAreWarnings) {
     TempDir dir;
     const std::string voxels(64, '\0');
-    test::write_text(dir.file("s.nrrd"),
-                     "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 4 4 4\n"
-                     "spacings: nan -2 1\nencoding: raw\n\n" +
-                         voxels);
-    const Volume n = read_volume(dir.file("s.nrrd"));
+    // A 4^3 uint8 NRRD with the given geometry lines, read back.
+    const auto nrrd = [&](const std::string& name, const std::string& geometry) {
+        test::write_text(dir.file(name), "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 4 4 4\n" +
+                                             geometry + "encoding: raw\n\n" + voxels);
+        return read_volume(dir.file(name));
+    };
+    const Volume n = nrrd("s.nrrd", "spacings: nan -2 1\n");
     EXPECT_EQ(n.spacing().x, 1.0);
     EXPECT_EQ(n.spacing().y, 2.0);
     EXPECT_TRUE(has_warning(n, "spacing", "axis 0: spacing nan"));
     EXPECT_TRUE(has_warning(n, "spacing", "axis 1: spacing -2 flips the axis"));
-    test::write_text(dir.file("o.nrrd"),
-                     "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 4 4 4\nspace: 3D-right-handed\n"
-                     "space directions: (0.6,0.8,0) (0,0,1) (0,2,0)\nencoding: raw\n\n" +
-                         voxels);
-    const Volume o = read_volume(dir.file("o.nrrd"));
+    const Volume o = nrrd("o.nrrd",
+                          "space: 3D-right-handed\n"
+                          "space directions: (0.6,0.8,0) (0,0,1) (0,2,0)\n");
     EXPECT_DOUBLE_EQ(o.spacing().x, 1.0);
     EXPECT_TRUE(has_warning(o, "orientation", "are not the axes in order"));
-    test::write_text(dir.file("axes.nrrd"),
-                     "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 4 4 4\nspace: 3D-right-handed\n"
-                     "space directions: (0.5,0,0) (0,0.5,0) (0,0,2)\nencoding: raw\n\n" +
-                         voxels);
-    const Volume axes = read_volume(dir.file("axes.nrrd"));
+    const Volume axes = nrrd("axes.nrrd",
+                             "space: 3D-right-handed\n"
+                             "space directions: (0.5,0,0) (0,0.5,0) (0,0,2)\n");
     EXPECT_EQ(axes.spacing().z, 2.0);
     EXPECT_TRUE(axes.notes.empty());
     test::write_text(dir.file("m.mhd"),
