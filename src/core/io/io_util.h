@@ -1,5 +1,6 @@
 // Shared helpers for the readers and writers in src/core/io: checked file access, byte
-// order, gzip, header text parsing and atomic (temporary file + rename) writes.
+// order, gzip, header text parsing (io_util.cpp); data files named by headers and atomic
+// (temporary file + rename) writes, file identity and the overwrite checks (io_files.cpp).
 #pragma once
 
 #include <cstdint>
