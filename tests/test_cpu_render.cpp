@@ -461,6 +461,20 @@ TEST(CpuRender, RenderersThatIgnoreTheTfDoNotPayForItsGradients) {
     }
 }
 
+// iso walks its own rays: its stats count the densities it evaluated (they said 0).
+TEST(CpuRender, IsoReportsTheSamplesItTook) {
+    const Volume v = make_test_sphere(32);
+    SceneOptions so;
+    so.need_gradients = true;  // iso's normals
+    const Scene scene = prepare_scene(v, test::ramp_tf(0.3), so);
+    RenderSettings s;
+    s.isovalue = 0.5;
+    RenderStats st;
+    render("iso", scene, small_view(16, 16), s, &st);
+    EXPECT_GT(st.rays_terminated, 0);     // rays that hit the sphere
+    EXPECT_GT(st.samples, 16 * st.rays);  // a march of many samples per ray
+}
+
 TEST(CpuRender, BadViewsAreRejected) {
     const Volume v = make_constant({4, 4, 4}, VoxelType::UInt8, 10);
     const Scene scene = prepare_scene(v, TransferFunction{});

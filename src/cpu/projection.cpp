@@ -9,9 +9,9 @@ namespace vvis {
 
 namespace {
 
-// Bricks a projection may skip: first-hit skips bricks entirely below its threshold, iso
-// bricks that do not contain its isovalue (the scaffold resumes one sample early, so a
-// crossing into the next brick is still found); mip, minip and xray see every sample.
+// Bricks a projection may skip: first-hit skips bricks entirely below its threshold; mip,
+// minip and xray see every sample, and so does iso, which walks its own rays (render_iso:
+// it skips no bricks yet, a sparse isosurface costs as much as a dense one).
 struct BrickFilter {
     const BrickGrid* bricks = nullptr;
     double lo = 0, hi = 1;  // relevant when the brick's range meets [lo, hi]
@@ -139,13 +139,17 @@ double density_at(const GridSampler<T>& s, Interpolation interp, const Vec3& o, 
 
 template <class T>
 bool find_iso(const GridSampler<T>& sampler, const Scene& scene, const RenderSettings& settings,
-              const Vec3& o, const Vec3& d, double t0, double t1, double step, double* t_hit) {
+              const Vec3& o, const Vec3& d, double t0, double t1, double step, double* t_hit,
+              int64_t* samples = nullptr) {
+    int64_t unused = 0;
+    int64_t& taken = samples ? *samples : unused;  // density evaluations, for the stats
     const Spacing sp = scene.volume->spacing();
     const double inv_sp[3] = {1 / sp.x, 1 / sp.y, 1 / sp.z};
     const double iso = settings.isovalue;
     const double min_spacing = std::min({sp.x, sp.y, sp.z});
     double ta = t0;
     double fa = density_at(sampler, settings.interpolation, o, d, ta, inv_sp) - iso;
+    ++taken;
     if (fa == 0) {
         *t_hit = ta;
         return true;
@@ -153,6 +157,7 @@ bool find_iso(const GridSampler<T>& sampler, const Scene& scene, const RenderSet
     while (ta < t1) {
         const double tb = std::min(t1, ta + step);
         const double fb = density_at(sampler, settings.interpolation, o, d, tb, inv_sp) - iso;
+        ++taken;
         if ((fa < 0) != (fb < 0) || fb == 0) {
             double lo = ta, hi = tb, flo = fa;
             // Bisection to a bracket below 1e-4 voxel (of the finest spacing).
@@ -160,6 +165,7 @@ bool find_iso(const GridSampler<T>& sampler, const Scene& scene, const RenderSet
                 const double mid = 0.5 * (lo + hi);
                 const double fm =
                     density_at(sampler, settings.interpolation, o, d, mid, inv_sp) - iso;
+                ++taken;
                 if ((fm < 0) == (flo < 0) && fm != 0) {
                     lo = mid;
                     flo = fm;
@@ -200,9 +206,9 @@ Image render_iso(const RayFrame& frame, const View& view, RenderStats* stats) {
     const PhongShading& ph = settings.iso_shading;
     const Vec3f light = to_vec3f(frame.light), half = to_vec3f(frame.half);
     Image image(view.width, view.height);
-    std::atomic<int64_t> rays{0}, hits{0};
+    std::atomic<int64_t> rays{0}, hits{0}, samples{0};
     tbb::parallel_for(0, view.height, [&](int py) {
-        int64_t n_rays = 0, n_hits = 0;
+        int64_t n_rays = 0, n_hits = 0, n_samples = 0;
         if (settings.cancelled()) return;
         for (int px = 0; px < view.width; ++px) {
             Vec3 o, d;
@@ -212,7 +218,8 @@ Image render_iso(const RayFrame& frame, const View& view, RenderStats* stats) {
             if (frame.camera.perspective) t0 = std::max(t0, 0.0);
             if (t1 < t0) continue;  // the box lies behind the eye
             ++n_rays;
-            if (!find_iso(sampler, scene, settings, o, d, t0, t1, frame.step, &t)) continue;
+            if (!find_iso(sampler, scene, settings, o, d, t0, t1, frame.step, &t, &n_samples))
+                continue;
             ++n_hits;
             const GridSample s =
                 sampler.linear((o.x + d.x * t) * inv_sp[0], (o.y + d.y * t) * inv_sp[1],
@@ -227,8 +234,10 @@ Image render_iso(const RayFrame& frame, const View& view, RenderStats* stats) {
         }
         rays += n_rays;
         hits += n_hits;
+        samples += n_samples;
     });
     stats->rays = rays;
+    stats->samples = samples;       // density evaluations, the bisection's included
     stats->rays_terminated = hits;  // an iso ray ends at its hit
     stats->cancelled = settings.cancelled();
     return image;
@@ -263,7 +272,6 @@ Image ProjectionRenderer::render(const Scene& scene, const View& view,
     filter.bricks = scene.bricks.get();
     filter.skip = settings.empty_space_skipping && filter.bricks;
     if (mode_ == Mode::FirstHit) filter.lo = settings.hit_threshold, filter.hi = 1.0;
-    if (mode_ == Mode::Iso) filter.lo = filter.hi = settings.isovalue;
     Image image = visit_voxels(*scene.volume, [&](const auto* voxels) {
         using T = std::remove_cv_t<std::remove_pointer_t<decltype(voxels)>>;
         const bool skip = settings.empty_space_skipping;
