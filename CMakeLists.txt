@@ -137,8 +137,11 @@ if(VVIS_BUILD_TESTS)
   file(GLOB VVIS_TEST_SOURCES CONFIGURE_DEPENDS tests/*.cpp)
   add_executable(vvis_tests ${VVIS_TEST_SOURCES})
   # The preferences file (~/.vis.conf) depends on core only; the atomic-save test kills its
-  # saves. The bench suite's row logic (pure functions, no CLI) is tested on hand-made rows.
+  # saves. The viewer's render worker is tested without a window. The bench suite's row logic (pure functions, no CLI) is tested on hand-made rows.
   target_sources(vvis_tests PRIVATE src/app/preferences.cpp src/app/bench_suite_rows.cpp)
+  if(VVIS_HAVE_CPU)
+    target_sources(vvis_tests PRIVATE src/app/render_worker.cpp)  # the viewer's, needs no GL
+  endif()
   target_link_libraries(vvis_tests PRIVATE vvis_core GTest::gtest GTest::gtest_main
                         ZLIB::ZLIB TIFF::TIFF)
   if(VVIS_HAVE_CLASSIFY)

@@ -1,5 +1,6 @@
 #include "app/preferences.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -7,6 +8,8 @@
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "core/gradient.h"
 #include "core/io/io_util.h"
@@ -152,8 +155,75 @@ Preferences load_preferences(const std::string& path, std::vector<std::string>* 
     return p;
 }
 
-void save_preferences(const Preferences& p, const std::string& path) {
-    const std::string text = preferences_to_text(p);
+namespace {
+
+// The preferences as (key, value text) in the order preferences_to_text writes them.
+std::vector<std::pair<std::string, std::string>> key_values(const Preferences& p) {
+    std::vector<std::pair<std::string, std::string>> kv;
+    std::istringstream in(preferences_to_text(p));
+    std::string line;
+    while (std::getline(in, line)) {
+        const size_t eq = line.find('=');
+        if (line.empty() || line[0] == '#' || eq == std::string::npos) continue;
+        kv.emplace_back(trim(line.substr(0, eq)), trim(line.substr(eq + 1)));
+    }
+    return kv;
+}
+
+const std::string* value_of(const std::vector<std::pair<std::string, std::string>>& kv,
+                            const std::string& key) {
+    for (const auto& [k, v] : kv)
+        if (k == key) return &v;
+    return nullptr;
+}
+
+}  // namespace
+
+std::string merge_preferences_text(const std::string& existing, const Preferences& p,
+                                   const Preferences* loaded) {
+    if (existing.empty()) return preferences_to_text(p);
+    const auto now = key_values(p);
+    const auto before = loaded ? key_values(*loaded) : decltype(now){};
+    const auto changed = [&](const std::string& key) {
+        return !loaded || *value_of(now, key) != *value_of(before, key);
+    };
+    std::vector<std::string> seen;
+    std::string out;
+    size_t at = 0;
+    while (at < existing.size()) {
+        size_t end = existing.find('\n', at);
+        if (end == std::string::npos) end = existing.size();
+        const std::string line = existing.substr(at, end - at);
+        at = end + 1;
+        const std::string t = trim(line);
+        const size_t eq = t.find('=');
+        const std::string key = eq == std::string::npos ? "" : trim(t.substr(0, eq));
+        if (t.empty() || t[0] == '#' || !value_of(now, key)) {
+            out += line + "\n";
+            continue;
+        }
+        seen.push_back(key);
+        out += changed(key) ? key + " = " + *value_of(now, key) + "\n" : line + "\n";
+    }
+    for (const auto& [k, v] : now)
+        if (std::find(seen.begin(), seen.end(), k) == seen.end() && changed(k))
+            out += k + " = " + v + "\n";
+    return out;
+}
+
+void save_preferences(const Preferences& p, const std::string& path, const Preferences* loaded) {
+    std::string existing;
+    {
+        std::ifstream f(path, std::ios::binary);
+        if (f) {
+            std::ostringstream all;
+            all << f.rdbuf();
+            existing = all.str();
+        }
+    }
+    // A file larger than load_preferences reads is not the user's preferences: rewritten.
+    if (existing.size() > (1u << 20)) existing.clear();
+    const std::string text = merge_preferences_text(existing, p, loaded);
     io::write_file_atomic(
         path, [&](std::FILE* f) { io::write_bytes(f, text.data(), text.size(), path); });
 }

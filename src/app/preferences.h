@@ -51,7 +51,17 @@ std::string default_preferences_path();
 // to *warnings) and the default for that key.
 Preferences load_preferences(const std::string& path, std::vector<std::string>* warnings);
 // Atomic: temporary file + rename. Throws InputError when the folder is not writable.
-void save_preferences(const Preferences& p, const std::string& path);
+// An existing file keeps what p does not change (merge_preferences_text).
+void save_preferences(const Preferences& p, const std::string& path,
+                      const Preferences* loaded = nullptr);
 std::string preferences_to_text(const Preferences& p);
+// The file's text `existing` with p's values: comments, blank lines, keys this version does
+// not know and lines it cannot parse stay as they are, and so do the lines of preferences
+// that p has as `loaded` has them (the preferences read at start-up; a value the user
+// mistyped, read as the default, stays as typed unless the session changed it). Changed
+// preferences replace their lines; changed ones the file lacks are appended. Without
+// `loaded` every known key is written.
+std::string merge_preferences_text(const std::string& existing, const Preferences& p,
+                                   const Preferences* loaded);
 
 }  // namespace vvis::app

@@ -1,6 +1,8 @@
 #include "app/render_worker.h"
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 
 #include "cpu/registry.h"
 
@@ -22,8 +24,10 @@ void RenderWorker::submit(RenderRequest request) {
     {
         std::lock_guard<std::mutex> lock(mutex_);
         newest_ = std::max(newest_, request.generation);
+        const bool preview = request.preview;
         pending_ = std::move(request);
-        if (running_cancel_) running_cancel_->store(true);  // stale now
+        // A preview in progress finishes when a newer preview comes (the header says why).
+        if (running_cancel_ && !(preview && rendering_preview_)) running_cancel_->store(true);
     }
     wake_.notify_all();
 }
@@ -55,6 +59,7 @@ void RenderWorker::loop() {
             request = std::move(*pending_);
             pending_.reset();
             rendering_ = true;
+            rendering_preview_ = request.preview;
             running_cancel_ = std::make_shared<std::atomic<bool>>(false);
             request.settings.cancel = running_cancel_;
         }
@@ -71,12 +76,19 @@ void RenderWorker::loop() {
         std::lock_guard<std::mutex> lock(mutex_);
         rendering_ = false;
         running_cancel_.reset();
-        if ((result.generation < newest_ || result.stats.cancelled) && result.error.empty()) {
-            ++dropped_;  // a newer view is waiting or done: never show this one
+        const bool stale = result.generation < newest_ && !result.preview;
+        if ((stale || result.stats.cancelled) && result.error.empty()) {
+            ++dropped_;  // a newer full-quality view is waiting, or it was cancelled
             continue;
         }
         done_ = std::move(result);
     }
+}
+
+double next_preview_fraction(double fraction, double frame_ms, double target_ms) {
+    if (!(frame_ms > 0) || !(target_ms > 0)) return fraction;
+    if (frame_ms >= target_ms / 1.5 && frame_ms <= target_ms * 1.5) return fraction;
+    return std::clamp(fraction * std::sqrt(target_ms / frame_ms), 0.25, 1.0);
 }
 
 }  // namespace vvis::app

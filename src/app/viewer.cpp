@@ -64,7 +64,7 @@ bool is_gl_renderer(const std::string& name) {
 Viewer::Viewer(const ViewerOptions& options) : options_(options) {
     prefs_path_ = options.prefs.empty() ? default_preferences_path() : options.prefs;
     std::vector<std::string> warnings;
-    prefs_ = load_preferences(prefs_path_, &warnings);
+    prefs_ = saved_prefs_ = load_preferences(prefs_path_, &warnings);
     for (const std::string& w : warnings) std::fprintf(stderr, "vvis view: %s\n", w.c_str());
     if (!warnings.empty()) error_ = warnings.front();
     brightness_ = prefs_.brightness;
@@ -371,7 +371,9 @@ View Viewer::view_for(bool preview) const {
     v.width = prefs_.image_width > 0 ? prefs_.image_width : fb_width_;
     v.height = prefs_.image_height > 0 ? prefs_.image_height : fb_height_;
     if (preview) {
-        const double s = double(prefs_.preview_size) / std::max(v.width, v.height);
+        // At most the preferred size; smaller where the renderer's previews were slow.
+        const double s =
+            double(prefs_.preview_size) * preview_fraction_ / std::max(v.width, v.height);
         if (s < 1) {
             v.width = std::max(1, int(v.width * s));
             v.height = std::max(1, int(v.height * s));
@@ -401,8 +403,9 @@ RenderSettings Viewer::settings(bool preview) const {
 }
 
 void Viewer::request_render() {
-    if (!dirty_ || !scene_) return;
-    dirty_ = false;
+    if (!dirty_) return;
+    dirty_ = false;  // with no volume too: nothing to render is settled (the loop then waits)
+    if (!scene_) return;
     const bool preview = button_ >= 0;
     ++generation_;
     if (is_gl_renderer(renderer_)) {
@@ -494,6 +497,8 @@ void Viewer::frame() {
             stats_ = r->stats;
             shown_generation_ = r->generation;
             shown_preview_ = r->preview;
+            if (r->preview)
+                preview_fraction_ = next_preview_fraction(preview_fraction_, r->stats.total_ms);
         }
     }
     ImGui_ImplOpenGL2_NewFrame();
@@ -540,15 +545,21 @@ int Viewer::run() {
         else if (open_job_)  // loading: the progress bar needs frames, not a busy loop
             glfwWaitEventsTimeout(0.05);
     }
-    try {
-        // The preferences as edited, and the last renderer; the session's brightness is not
-        // the default brightness (manual 5.3: the preference is the one used at start-up).
-        prefs_.renderer = renderer_;
-        if (!prefs_path_.empty()) save_preferences(prefs_, prefs_path_);
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "vvis view: %s\n", e.what());
-    }
+    // The preferences as edited, and the last renderer; the session's brightness is not
+    // the default brightness (manual 5.3: the preference is the one used at start-up).
+    prefs_.renderer = renderer_;
+    save_prefs();
     return 0;
+}
+
+void Viewer::save_prefs() {
+    if (prefs_path_.empty()) return;
+    try {
+        save_preferences(prefs_, prefs_path_, &saved_prefs_);
+        saved_prefs_ = prefs_;
+    } catch (const std::exception& e) {
+        show_error(e.what());
+    }
 }
 
 void add_view_command(CLI::App& app) {

@@ -118,7 +118,9 @@ class Viewer {
     std::unique_ptr<gl::Window> window_;
     std::shared_ptr<gl::Context> context_;
     Preferences prefs_;
+    Preferences saved_prefs_;  // what the file says (read at start-up, or saved since)
     std::string prefs_path_;
+    void save_prefs();  // prefs_ into the file, keeping what they do not change
 
     // The data: volume, its gradients and histograms, the TF and the scene made from them.
     std::shared_ptr<Volume> volume_;
@@ -138,6 +140,7 @@ class Viewer {
     RenderWorker worker_;
     uint64_t generation_ = 0, shown_generation_ = 0;
     bool shown_preview_ = false, dirty_ = true;
+    double preview_fraction_ = 1;  // of the preferred preview size (next_preview_fraction)
     std::unique_ptr<Renderer> gl_renderer_;  // GL renderers draw on the UI thread
     std::string gl_renderer_name_;
     // The renderers render at neutral brightness (raw_image_); what is shown is that image

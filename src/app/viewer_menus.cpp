@@ -224,13 +224,7 @@ void Viewer::draw_windows() {
         prefs_.image_height = std::clamp(prefs_.image_height, 0, 8192);
         prefs_.preview_size = std::clamp(prefs_.preview_size, 16, 4096);
         if (changed) dirty_ = true;
-        if (ImGui::Button("Save") && !prefs_path_.empty()) {
-            try {
-                save_preferences(prefs_, prefs_path_);
-            } catch (const std::exception& e) {
-                show_error(e.what());
-            }
-        }
+        if (ImGui::Button("Save")) save_prefs();
         ImGui::SameLine();
         ImGui::Text("%s", prefs_path_.c_str());
         ImGui::End();

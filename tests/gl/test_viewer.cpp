@@ -1,6 +1,7 @@
 // The desktop viewer, driven by `vvis view --script` under a display (scripts/test runs the
 // suite under xvfb-run; without a display these tests skip), and its preferences file.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -350,6 +351,20 @@ TEST(Viewer, BrightnessScalesTheShownImageWithoutANewFrame) {
     EXPECT_NEAR(sb / sa, 108.0 / 128.0, 0.02);
 }
 
+TEST(Viewer, AnEmptyViewerSettlesAndWaits) {
+    if (!have_display()) GTEST_SKIP() << "no DISPLAY (scripts/test runs this under xvfb-run)";
+    TempDir dir;
+    // No volume: nothing to render is a settled view (it used to stay "dirty", so `wait`
+    // timed out after 120 s and the main loop never waited for events: a busy core).
+    write_text(dir.file("s.txt"), "wait\nquit\n");
+    const auto t0 = std::chrono::steady_clock::now();
+    const RunResult r = run_vvis("view --hidden --script " + q(dir.file("s.txt")) + " --prefs " +
+                                 q(fast_prefs(dir)) + " --width 160 --height 120");
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_LT(s, 30) << "seconds";
+}
+
 TEST(Preferences, RoundTripAndDefaultsForBadLines) {
     TempDir dir;
     app::Preferences p;
@@ -397,6 +412,47 @@ TEST(Preferences, RoundTripAndDefaultsForBadLines) {
     warnings.clear();
     app::load_preferences(dir.file("none.conf"), &warnings);
     EXPECT_TRUE(warnings.empty()) << "a missing file is the defaults, silently";
+}
+
+TEST(Preferences, SavingKeepsCommentsUnknownKeysAndWhatTheSessionDidNotChange) {
+    TempDir dir;
+    const std::string path = dir.file("vis.conf");
+    const std::string mine =
+        "# my settings\n"
+        "step = 0.50\n"        // as typed: 0.5 would be the same value
+        "brightness = 1000\n"  // mistyped: read as 128 with a warning
+        "future_option = 7\n"  // a key of a later version
+        "\n"
+        "renderer = raycast-2\n"
+        "preview_size = 96  \n";  // trailing blanks
+    write_text(path, mine);
+    std::vector<std::string> warnings;
+    const app::Preferences loaded = app::load_preferences(path, &warnings);
+    ASSERT_EQ(warnings.size(), 2u) << "the brightness and the unknown key";
+    // Nothing changed: the file stays as it was, to the byte.
+    app::save_preferences(loaded, path, &loaded);
+    EXPECT_EQ(read_text(path), mine);
+    // The session changed the renderer and the texture size.
+    app::Preferences now = loaded;
+    now.renderer = "shearwarp";
+    now.texture_size_exponent = 7;
+    app::save_preferences(now, path, &loaded);
+    EXPECT_EQ(read_text(path),
+              "# my settings\nstep = 0.50\nbrightness = 1000\nfuture_option = 7\n\n"
+              "renderer = shearwarp\npreview_size = 96  \ntexture_size_exponent = 7\n");
+    // The brightness changed in the session: its mistyped line is replaced.
+    app::Preferences later = now;
+    later.brightness = 90;
+    app::save_preferences(later, path, &now);
+    const std::string text = read_text(path);
+    EXPECT_NE(text.find("\nbrightness = 90\n"), std::string::npos) << text;
+    EXPECT_NE(text.find("future_option = 7"), std::string::npos);
+    warnings.clear();
+    const app::Preferences back = app::load_preferences(path, &warnings);
+    ASSERT_EQ(warnings.size(), 1u) << "only the unknown key's warning";
+    EXPECT_EQ(app::preferences_to_text(back), app::preferences_to_text(later));
+    // Without a file: every preference, as before.
+    EXPECT_EQ(app::merge_preferences_text("", later, &now), app::preferences_to_text(later));
 }
 
 }  // namespace
