@@ -147,10 +147,15 @@ void derive_from_gradients(LoadedVolume* l, GradientFilter filter) {
 }
 
 // Everything opening a volume needs before it is shown; throws what the reader throws.
-LoadedVolume load_volume(const std::string& path, const ReadOptions& read, GradientFilter filter) {
+// keep: the user's TF, which the scene is made with instead of the automatic one.
+LoadedVolume load_volume(const std::string& path, const ReadOptions& read, GradientFilter filter,
+                         std::optional<TransferFunction> keep, uint64_t tf_version) {
     LoadedVolume l;
     l.volume = std::make_shared<Volume>(read_volume(path, read));
-    l.tf = automatic_transfer_function(*l.volume);
+    l.automatic = automatic_transfer_function(*l.volume);
+    l.kept_tf = keep.has_value();
+    l.tf = keep ? std::move(*keep) : l.automatic;
+    l.tf_version = tf_version;
     const std::vector<IsovalueSuggestion> best = suggest_isovalues(*l.volume, 1);
     l.isovalue = best.empty() ? 0.5 : best.front().density;  // iso, first-hit
     l.histogram = compute_histogram(*l.volume, 256);
@@ -169,7 +174,8 @@ void open_progress_observer(void* user, const char* label, int64_t done, int64_t
 
 void Viewer::open_volume(const std::string& path, const ReadOptions& read) {
     try {
-        show_volume(load_volume(path, read, prefs_.gradient_filter));
+        show_volume(load_volume(path, read, prefs_.gradient_filter,
+                                tf_is_users_ ? std::optional(tf_) : std::nullopt, tf_version_));
     } catch (const std::exception& e) {
         show_error(e.what());  // the previous volume and TF stay
     }
@@ -180,12 +186,15 @@ void Viewer::open_volume_in_background(const std::string& path, const ReadOption
     auto job = std::make_shared<OpenJob>();
     open_job_ = job;
     const GradientFilter filter = prefs_.gradient_filter;
+    std::optional<TransferFunction> keep;
+    if (tf_is_users_) keep = tf_;
+    const uint64_t version = tf_version_;
     set_progress_observer(open_progress_observer, job.get(), job);
-    open_thread_ = std::thread([job, path, read, filter] {
+    open_thread_ = std::thread([job, path, read, filter, keep, version] {
         std::optional<LoadedVolume> result;
         std::string error;
         try {
-            result = load_volume(path, read, filter);
+            result = load_volume(path, read, filter, keep, version);
         } catch (const std::exception& e) {
             error = e.what();
         }
@@ -217,35 +226,69 @@ void Viewer::finish_open() {
 void Viewer::show_volume(LoadedVolume l) {
     // What can throw first (out of memory on a big volume), the members after: on an error
     // the previous volume, TF and scene stay as they were. The preference may have changed
-    // while the volume loaded in the background.
-    if (l.gradients->filter != prefs_.gradient_filter)
+    // while the volume loaded in the background, and so may the user's TF (opened or
+    // edited meanwhile): the scene is then made again with the TF as it is now.
+    if (l.gradients->filter != prefs_.gradient_filter) {
+        if (tf_is_users_) l.tf = tf_;
         derive_from_gradients(&l, prefs_.gradient_filter);
+    } else if (tf_is_users_ && (!l.kept_tf || l.tf_version != tf_version_)) {
+        l.tf = tf_;
+        l.scene = std::make_shared<const Scene>(
+            prepare_scene(*l.volume, l.tf, scene_options(l.gradients, prefs_.gradient_filter)));
+    } else if (!tf_is_users_ && l.kept_tf) {  // "Automatic" was chosen meanwhile
+        l.tf = l.automatic;
+        l.scene = std::make_shared<const Scene>(
+            prepare_scene(*l.volume, l.tf, scene_options(l.gradients, prefs_.gradient_filter)));
+    }
     isovalue_ = l.isovalue;
     volume_ = std::move(l.volume);  // the scene points at *volume_, which does not move
     gradients_ = std::move(l.gradients);
     histogram_ = std::move(l.histogram);
     histogram_2d_ = std::move(l.histogram_2d);
     scene_ = std::move(l.scene);
+    automatic_tf_ = std::move(l.automatic);
     tf_ = std::move(l.tf);
+    ++tf_version_;
     edited_tf_ = tf_;
     pending_.reset();
     selected_ = editing_ = -1;
     gl_renderer_.reset();  // its stacks belong to the old volume
     dirty_ = true;
     upload_histograms();
-    set_tf_path("");  // the automatic TF has no file
     error_.clear();
+    if (tf_is_users_)  // said, as opening a volume used to replace it silently
+        show_warning("kept your transfer function" +
+                     (tf_path_.empty() ? std::string(" (edited)") : " (" + tf_path_ + ")") +
+                     " for " + volume_->source +
+                     "; the editor's Automatic button gives this volume's own");
+    else
+        set_tf_path("");  // the automatic TF has no file
 }
 
-void Viewer::set_tf(TransferFunction tf) {
-    if (!volume_) return;
-    SceneOptions so = scene_options(gradients_, prefs_.gradient_filter);
-    so.previous = scene_;  // its bricks, when only the classification changes
-    scene_ = std::make_shared<const Scene>(prepare_scene(*volume_, tf, so));
+void Viewer::install_tf(TransferFunction tf) {
+    if (volume_) {
+        SceneOptions so = scene_options(gradients_, prefs_.gradient_filter);
+        so.previous = scene_;  // its bricks, when only the classification changes
+        scene_ = std::make_shared<const Scene>(prepare_scene(*volume_, tf, so));
+    }
     tf_ = std::move(tf);
+    ++tf_version_;
     edited_tf_ = tf_;
     gl_renderer_.reset();  // its stacks belong to the old classification
     dirty_ = true;
+}
+
+void Viewer::set_tf(TransferFunction tf) {
+    install_tf(std::move(tf));
+    tf_is_users_ = true;
+}
+
+void Viewer::use_automatic_tf() {
+    if (!volume_) return;
+    install_tf(automatic_tf_);
+    tf_is_users_ = false;
+    set_tf_path("");
+    warning_.clear();
 }
 
 void Viewer::apply_gradient_filter() {
@@ -264,7 +307,7 @@ void Viewer::apply_gradient_filter() {
     }
     upload_histograms();
     const TransferFunction edited = edited_tf_;  // unapplied edits stay in the editor
-    set_tf(tf_);
+    install_tf(tf_);
     edited_tf_ = edited;
 }
 
@@ -274,6 +317,7 @@ void Viewer::open_tf(const std::string& path) {
         set_tf(std::move(tf));
         set_tf_path(path);
         error_.clear();
+        if (!volume_) show_warning(path + ": used for the volume you open next");
     } catch (const std::exception& e) {
         show_error(e.what());  // the previous TF stays
     }

@@ -31,7 +31,10 @@ struct ViewerOptions {
 struct LoadedVolume {
     std::shared_ptr<Volume> volume;
     std::shared_ptr<const GradientField> gradients;
-    TransferFunction tf;  // the automatic one
+    TransferFunction automatic;  // the automatic TF for this volume
+    TransferFunction tf;         // the scene's: the user's TF kept, or the automatic one
+    bool kept_tf = false;        // tf is the user's
+    uint64_t tf_version = 0;     // Viewer::tf_version_ when the load began
     double isovalue = 0.5;
     Histogram1D histogram;
     Histogram2D histogram_2d;
@@ -67,7 +70,10 @@ class Viewer {
     void open_volume_in_background(const std::string& path, const ReadOptions& read);
     void open_tf(const std::string& path);
     void save_tf(const std::string& path);  // the editor's TF ("" is an error)
-    void set_tf(TransferFunction tf);       // re-classifies (gradients reused), re-renders
+    // The user's TF (the editor, a file): re-classifies (gradients reused) and re-renders.
+    // It stays when another volume is opened; without a volume it waits for one.
+    void set_tf(TransferFunction tf);
+    void use_automatic_tf();  // the open volume's automatic TF instead of the user's
     // Recomputes the gradients (and the 2D histogram) when the preferences name another
     // filter than the current gradients', and re-classifies with them.
     void apply_gradient_filter();
@@ -112,7 +118,9 @@ class Viewer {
     void start_convert();
     bool convert_running() const;
     void show_volume(LoadedVolume loaded);  // installs what open_volume computed
-    void finish_open();                     // the background open, once done
+    void install_tf(TransferFunction tf);   // the scene with tf (set_tf, use_automatic_tf)
+    const TransferFunction* kept_tf() const { return tf_is_users_ ? &tf_ : nullptr; }
+    void finish_open();  // the background open, once done
 
     ViewerOptions options_;
     std::unique_ptr<gl::Window> window_;
@@ -127,7 +135,9 @@ class Viewer {
     std::shared_ptr<const GradientField> gradients_;
     Histogram1D histogram_;
     Histogram2D histogram_2d_;
-    TransferFunction tf_;
+    TransferFunction tf_, automatic_tf_;
+    bool tf_is_users_ = false;  // tf_ came from a file or the editor: kept across volumes
+    uint64_t tf_version_ = 0;   // counts the changes of tf_
     std::string tf_path_;
     std::shared_ptr<const Scene> scene_;
 

@@ -1,7 +1,8 @@
 // vvis view --script FILE: drives the viewer with the same actions the mouse, keys and
 // menus call, one command per line, for tests and the README's screenshots:
 //   open PATH | open-background PATH (as File > Open: on a thread; wait waits for it)
-//   tf-open PATH | tf-save PATH | renderer NAME | brightness N|+N|-N
+//   tf-open PATH | tf-save PATH | tf-automatic (the editor's Automatic: the volume's own)
+//   renderer NAME | brightness N|+N|-N
 //   gradient-filter central|fourth-order  (the preference; recomputes the gradients)
 //   drag left|right X0 Y0 X1 Y1 [STEPS]   (window pixels; preview while held)
 //   wheel DY | key plus|minus|t|r | resize W H | tf-editor show|hide
@@ -136,6 +137,8 @@ class ViewerScript {
                 v_.open_tf(a);
             } else if (cmd == "tf-save" && in >> a) {
                 v_.save_tf(a);
+            } else if (cmd == "tf-automatic") {
+                v_.use_automatic_tf();
             } else if (cmd == "gradient-filter" && in >> a) {
                 GradientFilter f;
                 if (!parse_gradient_filter(a, &f))

@@ -370,6 +370,9 @@ void Viewer::draw_tf_editor() {
             save_tf(tf_path_.empty() ? std::string(tf_path_buffer_) : tf_path_);
         ImGui::SameLine();
         if (ImGui::Button("Save As")) save_tf(tf_path_buffer_);
+        ImGui::SameLine();
+        // The user's TF stays when another volume is opened; this gives the volume's own.
+        if (ImGui::Button("Automatic")) use_automatic_tf();
     }
     ImGui::EndGroup();
 

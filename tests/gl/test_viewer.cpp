@@ -351,6 +351,53 @@ TEST(Viewer, BrightnessScalesTheShownImageWithoutANewFrame) {
     EXPECT_NEAR(sb / sa, 108.0 / 128.0, 0.02);
 }
 
+TEST(Viewer, YourTransferFunctionStaysWhenAnotherVolumeOpens) {
+    if (!have_display()) GTEST_SKIP() << "no DISPLAY (scripts/test runs this under xvfb-run)";
+    TempDir dir;
+    const auto f = [&](const std::string& n) { return dir.file(n); };
+    TransferFunction mine;
+    TfItem item;
+    BoxItem b;
+    b.density = {0.25, 1.0};
+    b.gradient = {0.0, 1.0};
+    b.emissive = {0.3f, 0.1f, 0.05f};
+    b.diffuse = {0.2f, 0.5f, 0.3f};
+    b.absorptivity = 0.4;
+    item.shape = b;
+    mine.items.push_back(item);
+    save_transfer_function(mine, f("mine.xml"));
+    const std::string nut = test::shared_data("nut.nhdr");
+    const std::string view =
+        " --hidden --prefs " + q(fast_prefs(dir)) + " --width 160 --height 120";
+    // The sample, then the user's TF, then another volume: it used to get the automatic
+    // TF; now it keeps the user's, says so, and the editor's Automatic gives its own.
+    const RunResult kept = run_script(
+        dir,
+        "tf-open " + f("mine.xml") + "\nopen-background " + nut + "\nwait\nscreenshot " +
+            f("kept.png") + "\ntf-automatic\nwait\nscreenshot " + f("auto.png") + "\nquit\n",
+        160, 120);
+    ASSERT_EQ(kept.status, 0) << kept.output;
+    EXPECT_NE(kept.output.find("kept your transfer function (" + f("mine.xml")), std::string::npos)
+        << kept.output;
+    // The same volume opened with that TF, and with its automatic one.
+    write_text(f("direct.txt"), "wait\nscreenshot " + f("direct_mine.png") +
+                                    "\ntf-automatic\nwait\nscreenshot " + f("direct_auto.png") +
+                                    "\nquit\n");
+    const RunResult direct = run_vvis("view " + q(nut) + " --tf " + q(f("mine.xml")) +
+                                      " --script " + q(f("direct.txt")) + view);
+    ASSERT_EQ(direct.status, 0) << direct.output;
+    // A TF opened before any volume waits for one (it was dropped).
+    write_text(f("early.txt"), "open " + nut + "\nwait\nscreenshot " + f("early.png") + "\nquit\n");
+    const RunResult early =
+        run_vvis("view --tf " + q(f("mine.xml")) + " --script " + q(f("early.txt")) + view);
+    ASSERT_EQ(early.status, 0) << early.output;
+    const Image mine_img = read_image(f("direct_mine.png"));
+    EXPECT_GT(psnr(read_image(f("kept.png")), mine_img), 60);
+    EXPECT_GT(psnr(read_image(f("early.png")), mine_img), 60);
+    EXPECT_GT(psnr(read_image(f("auto.png")), read_image(f("direct_auto.png"))), 60);
+    EXPECT_LT(psnr(read_image(f("auto.png")), mine_img), 40) << "the two TFs look different";
+}
+
 TEST(Viewer, AnEmptyViewerSettlesAndWaits) {
     if (!have_display()) GTEST_SKIP() << "no DISPLAY (scripts/test runs this under xvfb-run)";
     TempDir dir;
