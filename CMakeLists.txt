@@ -140,7 +140,8 @@ if(VVIS_BUILD_TESTS)
   # saves. The viewer's render worker is tested without a window. The bench suite's row logic (pure functions, no CLI) is tested on hand-made rows.
   target_sources(vvis_tests PRIVATE src/app/preferences.cpp src/app/bench_suite_rows.cpp)
   if(VVIS_HAVE_CPU)
-    target_sources(vvis_tests PRIVATE src/app/render_worker.cpp)  # the viewer's, needs no GL
+    # the viewer's parts that need no GL: the render worker, the TF editor's curve editing
+    target_sources(vvis_tests PRIVATE src/app/render_worker.cpp src/app/tf_edit.cpp)
   endif()
   target_link_libraries(vvis_tests PRIVATE vvis_core GTest::gtest GTest::gtest_main
                         ZLIB::ZLIB TIFF::TIFF)

@@ -46,6 +46,36 @@ void png_size(const std::string& path, uint32_t* w, uint32_t* h, int* colour_typ
 }
 }  // namespace
 
+TEST(Histogram, LowRange16BitDataFillsTheBinsOfItsOwnRange) {
+    // Values 0..2149 of 0..65535 (as the dipy MRI): over [0, 1] they fell into 9 of 256 bins.
+    Volume vol({2150, 1, 1}, VoxelType::UInt16);
+    for (int i = 0; i < 2150; ++i) vol.voxels<uint16_t>()[i] = uint16_t(i);
+    vol.update_value_range();
+    const Histogram1D full = compute_histogram(vol, 256);
+    EXPECT_EQ(std::count_if(full.counts.begin(), full.counts.end(), [](int64_t c) { return c; }),
+              9);
+    const DensityRange r = data_density_range(vol, 256);
+    const Histogram1D h = compute_histogram(vol, 256, r);
+    EXPECT_EQ(sum(h.counts), 2150);
+    // Whole levels per bin: ceil(2150 / 256) = 9, so 238 full bins and one of 8, no comb.
+    for (int b = 0; b < 238; ++b) ASSERT_EQ(h.counts[size_t(b)], 9) << b;
+    EXPECT_EQ(h.counts[238], 8);
+    // The edges lie half a level from the values, in data units too.
+    EXPECT_NEAR(h.to_data_units(h.density_low(0)), -0.5, 1e-6);
+    EXPECT_NEAR(h.to_data_units(h.density_high(0)), 8.5, 1e-6);
+    // The 2D histogram uses the same range.
+    const GradientField g = compute_gradients(vol);
+    const Histogram2D h2 = compute_histogram_2d(vol, g, 256, 16, r);
+    int64_t first_row = 0;
+    for (int c = 0; c < 16; ++c) first_row += h2.count(0, c);
+    EXPECT_EQ(first_row, 9);
+    // 8-bit and float data keep [0, 1].
+    Volume u8({4, 1, 1}, VoxelType::UInt8);
+    u8.update_value_range();
+    EXPECT_EQ(data_density_range(u8, 256).lo, 0.0);
+    EXPECT_EQ(data_density_range(u8, 256).hi, 1.0);
+}
+
 TEST(Histogram, UInt8ValuesGetTheirOwnBins) {
     Volume vol({256, 2, 1}, VoxelType::UInt8);
     for (int i = 0; i < 256; ++i) {

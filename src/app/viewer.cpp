@@ -141,7 +141,8 @@ SceneOptions scene_options(std::shared_ptr<const GradientField> gradients, Gradi
 // The gradients with `filter` and what depends on them (the 2D histogram, the scene), into *l.
 void derive_from_gradients(LoadedVolume* l, GradientFilter filter) {
     l->gradients = std::make_shared<const GradientField>(compute_gradients(*l->volume, filter));
-    l->histogram_2d = compute_histogram_2d(*l->volume, *l->gradients, 256, 256);
+    l->histogram_2d = compute_histogram_2d(*l->volume, *l->gradients, 256, 256,
+                                           data_density_range(*l->volume, 256));
     l->scene = std::make_shared<const Scene>(
         prepare_scene(*l->volume, l->tf, scene_options(l->gradients, filter)));
 }
@@ -158,7 +159,7 @@ LoadedVolume load_volume(const std::string& path, const ReadOptions& read, Gradi
     l.tf_version = tf_version;
     const std::vector<IsovalueSuggestion> best = suggest_isovalues(*l.volume, 1);
     l.isovalue = best.empty() ? 0.5 : best.front().density;  // iso, first-hit
-    l.histogram = compute_histogram(*l.volume, 256);
+    l.histogram = compute_histogram(*l.volume, 256, data_density_range(*l.volume, 256));
     derive_from_gradients(&l, filter);
     return l;
 }
@@ -296,7 +297,8 @@ void Viewer::apply_gradient_filter() {
     if (!volume_ || (gradients_ && gradients_->filter == f)) return;
     try {
         auto g = std::make_shared<const GradientField>(compute_gradients(*volume_, f));
-        Histogram2D h = compute_histogram_2d(*volume_, *g, 256, 256);
+        Histogram2D h =
+            compute_histogram_2d(*volume_, *g, 256, 256, data_density_range(*volume_, 256));
         gradients_ = std::move(g);
         histogram_2d_ = std::move(h);
     } catch (const std::exception& e) {

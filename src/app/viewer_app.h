@@ -178,6 +178,7 @@ class Viewer {
     std::optional<TfItem> pending_;  // a new element in the material editor, not yet created
     TfItem* edited_item();           // the material editor's element (pending or editing_)
     bool drag_on_histogram_ = false;
+    int dragged_point_ = -1;  // the selected curve's point held by the mouse
     double drag_x0_ = 0, drag_y0_ = 0;
     gl::Texture histogram_texture_, preview_texture_;
     char path_buffer_[1024] = {0};             // File > Open

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "app/tf_edit.h"
 #include "app/viewer_app.h"
 #include "classify/tf_xml.h"
 #include "core/generators.h"
@@ -171,8 +172,12 @@ void Viewer::draw_tf_editor() {
                  ImVec2(0, 1), ImVec2(1, 0));  // GL row 0 is the bottom
     const bool hovered = ImGui::IsItemHovered();
     ImDrawList* dl = ImGui::GetWindowDrawList();
-    const auto to_screen = [&](double gx, double dy) {
-        return ImVec2(origin.x + float(gx) * size.x, origin.y + float(1 - dy) * size.y);
+    // Density runs over the histograms' range (the data's own values: for a 16-bit scan
+    // that uses a small part of its type's range, that part), bottom to top.
+    const DensityRange& range = histogram_2d_.range;
+    const auto to_screen = [&](double gx, double density) {
+        return ImVec2(origin.x + float(gx) * size.x,
+                      origin.y + float(1 - range.fraction(density)) * size.y);
     };
     for (size_t i = edited_tf_.items.size(); i-- > 0;) {
         const TfItem& it = edited_tf_.items[i];
@@ -209,6 +214,7 @@ void Viewer::draw_tf_editor() {
     const ImVec2 mouse = ImGui::GetMousePos();
     const double mx = std::clamp((mouse.x - origin.x) / size.x, 0.0f, 1.0f);
     const double my = std::clamp(1 - (mouse.y - origin.y) / size.y, 0.0f, 1.0f);
+    const double mouse_density = std::clamp(range.at(my), 0.0, 1.0);
     if (hovered) {
         // The element list and the material editor give gradients normalised by the
         // largest gradient length (0..1): the readout gives both.
@@ -220,22 +226,24 @@ void Viewer::draw_tf_editor() {
         const long long n =
             histogram_2d_.counts.empty() ? 0 : (long long)histogram_2d_.count(db, gb);
         ImGui::SetTooltip(
-            "density %.3f (%.4g data units)\ngradient length %.4f of the largest (%.4g per "
+            "density %.4g (%.5g data units)\ngradient length %.4f of the largest (%.4g per "
             "unit length)\n%lld voxels in this bin",
-            my, histogram_.to_data_units(my), gn, gn * histogram_2d_.gradient_max, n);
+            mouse_density, histogram_.to_data_units(mouse_density), gn,
+            gn * histogram_2d_.gradient_max, n);
         if (ImGui::IsMouseClicked(0)) {
             drag_on_histogram_ = true;
             drag_x0_ = mx;
-            drag_y0_ = my;
+            drag_y0_ = mouse_density;
         }
     }
     if (drag_on_histogram_) {
-        dl->AddRect(to_screen(drag_x0_, drag_y0_), to_screen(mx, my), IM_COL32(0, 90, 255, 255), 0,
-                    0, 2.0f);
+        dl->AddRect(to_screen(drag_x0_, drag_y0_), to_screen(mx, mouse_density),
+                    IM_COL32(0, 90, 255, 255), 0, 0, 2.0f);
         if (ImGui::IsMouseReleased(0)) {
             drag_on_histogram_ = false;
-            if (std::fabs(mx - drag_x0_) > 0.01 && std::fabs(my - drag_y0_) > 0.01)
-                create_element(drag_x0_, drag_y0_, mx, my);
+            if (std::fabs(mx - drag_x0_) > 0.01 &&
+                std::fabs(range.fraction(mouse_density) - range.fraction(drag_y0_)) > 0.01)
+                create_element(drag_x0_, drag_y0_, mx, mouse_density);
         }
     }
     ImGui::SameLine();
@@ -246,10 +254,14 @@ void Viewer::draw_tf_editor() {
         const ImVec2 s(256, 120);
         ImGui::InvisibleButton("histogram-1d", s);
         const bool hover_1d = ImGui::IsItemHovered();
+        const DensityRange& r1 = histogram_.range;
+        const auto x_of = [&](double density) { return o.x + float(r1.fraction(density)) * s.x; };
+        const auto y_of = [&](double opacity) { return o.y + float(1 - opacity) * s.y; };
         if (hover_1d && histogram_.bins() > 0) {
-            const double d = std::clamp((ImGui::GetMousePos().x - o.x) / s.x, 0.0f, 1.0f);
-            const int b = std::min(int(d * histogram_.bins()), histogram_.bins() - 1);
-            ImGui::SetTooltip("density %.3f (%.4g data units)\n%lld voxels in this bin", d,
+            const double f = std::clamp((ImGui::GetMousePos().x - o.x) / s.x, 0.0f, 1.0f);
+            const double d = std::clamp(r1.at(f), 0.0, 1.0);
+            const int b = std::min(int(f * histogram_.bins()), histogram_.bins() - 1);
+            ImGui::SetTooltip("density %.4g (%.5g data units)\n%lld voxels in this bin", d,
                               histogram_.to_data_units(d), (long long)histogram_.counts[size_t(b)]);
         }
         dl->AddRectFilled(o, ImVec2(o.x + s.x, o.y + s.y), IM_COL32(20, 20, 20, 255));
@@ -265,44 +277,41 @@ void Viewer::draw_tf_editor() {
             if (!curve) continue;
             for (size_t k = 0; k < curve->points.size(); ++k) {
                 const CurvePoint& p = curve->points[k];
-                const ImVec2 at(o.x + float(p.density) * s.x, o.y + float(1 - p.opacity) * s.y);
+                const ImVec2 at(x_of(p.density), y_of(p.opacity));
                 if (k > 0) {
                     const CurvePoint& q = curve->points[k - 1];
-                    dl->AddLine(
-                        ImVec2(o.x + float(q.density) * s.x, o.y + float(1 - q.opacity) * s.y), at,
-                        IM_COL32(255, 200, 0, 255));
+                    dl->AddLine(ImVec2(x_of(q.density), y_of(q.opacity)), at,
+                                IM_COL32(255, 200, 0, 255));
                 }
-                dl->AddCircleFilled(at, 4, IM_COL32(255, 200, 0, 255));
+                const bool grabbed = int(i) == selected_ && int(k) == dragged_point_;
+                dl->AddCircleFilled(at, grabbed ? 6.0f : 4.0f, IM_COL32(255, 200, 0, 255));
             }
-            // Click adds a point, right-click removes the nearest, drag moves it.
-            if (hover_1d && int(i) == selected_) {
-                const ImVec2 m = ImGui::GetMousePos();
-                const double d = std::clamp((m.x - o.x) / s.x, 0.0f, 1.0f);
-                const double a = std::clamp(1 - (m.y - o.y) / s.y, 0.0f, 1.0f);
-                size_t nearest = 0;
-                for (size_t k = 1; k < curve->points.size(); ++k)
-                    if (std::fabs(curve->points[k].density - d) <
-                        std::fabs(curve->points[nearest].density - d))
-                        nearest = k;
-                if (ImGui::IsMouseDragging(0) && !curve->points.empty()) {
-                    curve->points[nearest].density = d;
-                    curve->points[nearest].opacity = a;
-                    changed = true;
-                } else if (ImGui::IsMouseClicked(0)) {
-                    CurvePoint p;
-                    p.density = d;
-                    p.opacity = a;
-                    p.color = curve->points.empty() ? Rgb{1, 1, 1} : curve->points[nearest].color;
-                    curve->points.push_back(p);
-                    changed = true;
-                } else if (ImGui::IsMouseClicked(1) && curve->points.size() > 1) {
-                    curve->points.erase(curve->points.begin() + long(nearest));
+            // A click on a point grabs it, a click elsewhere adds one there, a drag moves
+            // the grabbed point, a right click removes the point under the mouse
+            // (app/tf_edit.h). It used to add a point at every click, so a drag meant to move
+            // a point added one and moved that.
+            if (int(i) != selected_) continue;
+            const ImVec2 m = ImGui::GetMousePos();
+            const double d = std::clamp(r1.at((m.x - o.x) / s.x), 0.0, 1.0);
+            const double a = std::clamp(1 - (m.y - o.y) / s.y, 0.0f, 1.0f);
+            constexpr float kPickPixels = 6;  // the drawn points' radius, and a little more
+            const double rd = kPickPixels / s.x * (r1.hi - r1.lo), ra = kPickPixels / s.y;
+            if (hover_1d && ImGui::IsMouseClicked(0)) {
+                int k = pick_curve_point(*curve, d, a, rd, ra);
+                if (k < 0) k = int(add_curve_point(*curve, d, a));
+                dragged_point_ = k;
+                changed = true;
+            } else if (dragged_point_ >= 0 && ImGui::IsMouseDown(0)) {
+                move_curve_point(*curve, size_t(dragged_point_), d, a);
+                changed = true;
+            } else if (hover_1d && ImGui::IsMouseClicked(1) && curve->points.size() > 1) {
+                const int k = pick_curve_point(*curve, d, a, rd, ra);
+                if (k >= 0) {
+                    curve->points.erase(curve->points.begin() + k);
                     changed = true;
                 }
-                std::sort(
-                    curve->points.begin(), curve->points.end(),
-                    [](const CurvePoint& x, const CurvePoint& y) { return x.density < y.density; });
             }
+            if (!ImGui::IsMouseDown(0)) dragged_point_ = -1;
         }
         // Below the histogram, each element as a little box over its density range (vvis
         // manual 4.2.2), the selected one with a black border; a click selects. Elements
@@ -322,7 +331,8 @@ void Viewer::draw_tf_editor() {
                 const TfItem& it = edited_tf_.items[i];
                 double lo = 0, hi = 0;
                 if (!density_extent(it, &lo, &hi)) continue;
-                lo = std::clamp(lo, 0.0, 1.0), hi = std::clamp(hi, lo, 1.0);
+                lo = std::clamp(r1.fraction(lo), 0.0, 1.0);  // on the histogram's axis
+                hi = std::clamp(r1.fraction(hi), lo, 1.0);
                 int row = 0;
                 while (row + 1 < kRows && row_end[row] >= lo) ++row;
                 row_end[row] = std::max(row_end[row], hi);
@@ -342,7 +352,8 @@ void Viewer::draw_tf_editor() {
             TfItem it;
             it.description = "curve";
             CurveItem cv;
-            cv.points = {CurvePoint{0.3, {1, 1, 1}, 0}, CurvePoint{0.6, {1, 1, 1}, 0.5}};
+            cv.points = {CurvePoint{std::clamp(r1.at(0.3), 0.0, 1.0), {1, 1, 1}, 0},
+                         CurvePoint{std::clamp(r1.at(0.6), 0.0, 1.0), {1, 1, 1}, 0.5}};
             it.shape = cv;
             edited_tf_.items.push_back(it);
             selected_ = int(edited_tf_.items.size()) - 1;
@@ -352,7 +363,10 @@ void Viewer::draw_tf_editor() {
         if (ImGui::Button("Add triangle")) {
             TfItem it;
             it.description = "triangle";
-            it.shape = TriangleItem{};
+            TriangleItem t;  // in the middle of the data's densities
+            t.density = std::clamp(r1.at(0.5), 0.0, 1.0);
+            t.half_width = 0.05 * (r1.hi - r1.lo);
+            it.shape = t;
             edited_tf_.items.push_back(it);
             selected_ = int(edited_tf_.items.size()) - 1;
             changed = true;
@@ -403,11 +417,11 @@ void Viewer::draw_tf_editor() {
             ImGui::TextUnformatted(kind_of(it));
             ImGui::TableNextColumn();
             if (const auto* b = std::get_if<BoxItem>(&it.shape)) {
-                ImGui::Text("%.3f..%.3f", b->density.min, b->density.max);
+                ImGui::Text("%.4g..%.4g", b->density.min, b->density.max);
                 ImGui::TableNextColumn();
                 ImGui::Text("%.3f..%.3f", b->gradient.min, b->gradient.max);
             } else if (const auto* t = std::get_if<TriangleItem>(&it.shape)) {
-                ImGui::Text("%.3f +- %.3f", t->density, t->half_width);
+                ImGui::Text("%.4g +- %.3g", t->density, t->half_width);
                 ImGui::TableNextColumn();
                 ImGui::Text("%.3f..%.3f", t->gradient_min, t->gradient_max);
             } else {
@@ -485,34 +499,41 @@ void Viewer::draw_material_editor() {
         it.description = desc;
         changed = true;
     }
-    const auto range = [&](const char* label, ValueRange& r) {
+    // Densities over the data's own range (as the histograms), gradients over [0, 1].
+    const DensityRange data = histogram_.range;
+    const float dlo = float(std::max(0.0, data.lo)), dhi = float(std::min(1.0, data.hi));
+    const auto range = [&](const char* label, ValueRange& r, float lo_bound, float hi_bound) {
         float lo = float(r.min), hi = float(r.max);
-        if (ImGui::DragFloatRange2(label, &lo, &hi, 0.002f, 0.0f, 1.0f, "%.3f")) {
-            r = {std::min(lo, hi), std::max(lo, hi)};
+        if (ImGui::DragFloatRange2(label, &lo, &hi, 0.002f * (hi_bound - lo_bound), lo_bound,
+                                   hi_bound, "%.4g")) {
+            r = {decimal_of(std::min(lo, hi)), decimal_of(std::max(lo, hi))};
             changed = true;
         }
     };
     if (auto* b = std::get_if<BoxItem>(&it.shape)) {
-        range("density", b->density);
-        range("gradient", b->gradient);
+        range("density", b->density, dlo, dhi);
+        range("gradient", b->gradient, 0, 1);
         changed |= ImGui::ColorEdit3("emissive", &b->emissive.r, ImGuiColorEditFlags_Float);
         changed |= ImGui::ColorEdit3("diffuse", &b->diffuse.r, ImGuiColorEditFlags_Float);
         changed |= ImGui::ColorEdit3("specular", &b->specular.r, ImGuiColorEditFlags_Float);
         float gloss = float(b->glossiness), absorb = float(b->absorptivity);
-        if (ImGui::SliderFloat("glossiness", &gloss, 1, 200)) b->glossiness = gloss, changed = true;
+        if (ImGui::SliderFloat("glossiness", &gloss, 1, 200))
+            b->glossiness = decimal_of(gloss), changed = true;
         if (ImGui::SliderFloat("absorptivity", &absorb, 0, 10, "%.4f",
                                ImGuiSliderFlags_Logarithmic))
-            b->absorptivity = absorb, changed = true;
+            b->absorptivity = decimal_of(absorb), changed = true;
     } else if (auto* t = std::get_if<TriangleItem>(&it.shape)) {
         float d = float(t->density), w = float(t->half_width), o = float(t->opacity);
-        if (ImGui::SliderFloat("apex density", &d, 0, 1)) t->density = d, changed = true;
-        if (ImGui::SliderFloat("half width", &w, 0.001f, 0.5f)) t->half_width = w, changed = true;
-        if (ImGui::SliderFloat("opacity", &o, 0, 1)) t->opacity = o, changed = true;
+        if (ImGui::SliderFloat("apex density", &d, dlo, dhi, "%.4g"))
+            t->density = decimal_of(d), changed = true;
+        if (ImGui::SliderFloat("half width", &w, 0.001f * (dhi - dlo), 0.5f * (dhi - dlo), "%.4g"))
+            t->half_width = decimal_of(w), changed = true;
+        if (ImGui::SliderFloat("opacity", &o, 0, 1)) t->opacity = decimal_of(o), changed = true;
         float glo = float(t->gradient_min), ghi = float(t->gradient_max);
         if (ImGui::DragFloatRange2("gradient", &glo, &ghi, 0.002f, 0.0f, 1.0f, "%.3f")) {
             // classify needs gradient_max > 0 (the width grows as g / gradient_max)
-            t->gradient_max = std::max({double(glo), double(ghi), 1e-3});
-            t->gradient_min = std::min(double(std::min(glo, ghi)), t->gradient_max);
+            t->gradient_max = std::max({decimal_of(glo), decimal_of(ghi), 1e-3});
+            t->gradient_min = std::min(decimal_of(std::min(glo, ghi)), t->gradient_max);
             changed = true;
         }
         changed |= ImGui::ColorEdit3("colour", &t->color.r, ImGuiColorEditFlags_Float);

@@ -43,6 +43,18 @@ Counts accumulate(const Volume& vol, size_t cells, const char* label, Body&& bod
     return total;
 }
 
+// density_bin(d, range, bins) with one multiplication per voxel.
+struct BinOf {
+    double lo, per_density;
+    int bins;
+    BinOf(const DensityRange& r, int n) : lo(r.lo), per_density(n / (r.hi - r.lo)), bins(n) {}
+    int operator()(double density) const {
+        const double x = (density - lo) * per_density;
+        if (!(x >= 0)) return 0;
+        return x >= bins ? bins - 1 : int(x);
+    }
+};
+
 int64_t max_of(const Counts& counts) {
     return counts.empty() ? 0 : *std::max_element(counts.begin(), counts.end());
 }
@@ -72,9 +84,24 @@ int gradient_bin(double gradient_length, double gradient_max, int bins) {
     return b >= bins ? bins - 1 : b;
 }
 
-Histogram1D compute_histogram(const Volume& vol, int bins) {
+DensityRange data_density_range(const Volume& vol, int bins) {
+    DensityRange r;
+    if (vol.type() != VoxelType::UInt16 && vol.type() != VoxelType::Int16) return r;
+    const double vmin = vol.value_min(), vmax = vol.value_max();
+    const double scale = vol.density_scale(), offset = vol.density_offset();
+    if (!(vmax > vmin) || !(scale > 0) || bins < 1) return r;
+    const double levels = vmax - vmin + 1;
+    const double per_bin = std::ceil(levels / bins);
+    r.lo = (vmin - 0.5) * scale + offset;
+    r.hi = r.lo + per_bin * bins * scale;
+    return r;
+}
+
+Histogram1D compute_histogram(const Volume& vol, int bins, DensityRange range) {
     VVIS_CHECK(bins >= 1);
+    VVIS_CHECK(range.hi > range.lo);
     Histogram1D h;
+    h.range = range;
     h.data_at_density0 = vol.to_data_units(vol.density_low());
     h.data_at_density1 = vol.to_data_units(vol.density_high());
     if (vol.empty()) {
@@ -82,21 +109,23 @@ Histogram1D compute_histogram(const Volume& vol, int bins) {
         return h;
     }
     const double scale = vol.density_scale(), offset = vol.density_offset();
-    h.counts = accumulate(
-        vol, size_t(bins), "histogram",
-        [&](const auto* voxels, size_t begin, size_t end, Counts& counts) {
-            for (size_t v = begin; v < end; ++v)
-                ++counts[size_t(density_bin(density_of(voxels[v], scale, offset), bins))];
-        });
+    const BinOf bin_of(range, bins);
+    h.counts = accumulate(vol, size_t(bins), "histogram",
+                          [&](const auto* voxels, size_t begin, size_t end, Counts& counts) {
+                              for (size_t v = begin; v < end; ++v)
+                                  ++counts[size_t(bin_of(density_of(voxels[v], scale, offset)))];
+                          });
     h.total = vol.voxel_count();
     return h;
 }
 
 Histogram2D compute_histogram_2d(const Volume& vol, const GradientField& gradients,
-                                 int density_bins, int gradient_bins) {
+                                 int density_bins, int gradient_bins, DensityRange range) {
     VVIS_CHECK(density_bins >= 1 && gradient_bins >= 1);
+    VVIS_CHECK(range.hi > range.lo);
     VVIS_CHECK_EQ(gradients.length.size(), size_t(vol.voxel_count()));
     Histogram2D h;
+    h.range = range;
     h.density_bins = density_bins;
     h.gradient_bins = gradient_bins;
     h.gradient_max = gradients.max_length;
@@ -107,12 +136,12 @@ Histogram2D compute_histogram_2d(const Volume& vol, const GradientField& gradien
     }
     const double scale = vol.density_scale(), offset = vol.density_offset();
     const double g_max = gradients.max_length;
+    const BinOf bin_of(range, density_bins);
     const float* length = gradients.length.data();
     h.counts = accumulate(vol, cells, "2D histogram",
                           [&](const auto* voxels, size_t begin, size_t end, Counts& counts) {
                               for (size_t v = begin; v < end; ++v) {
-                                  const int d = density_bin(density_of(voxels[v], scale, offset),
-                                                            density_bins);
+                                  const int d = bin_of(density_of(voxels[v], scale, offset));
                                   const int g = gradient_bin(length[v], g_max, gradient_bins);
                                   ++counts[size_t(g) + size_t(gradient_bins) * size_t(d)];
                               }
@@ -185,8 +214,9 @@ void write_histogram_2d_csv(const Histogram2D& h, const std::string& path) {
                 const int64_t c = h.count(d, g);
                 if (c == 0) continue;
                 std::fprintf(f, "%d,%d,%.9g,%.9g,%.9g,%.9g,%lld\n", d, g,
-                             double(d) / h.density_bins, double(d + 1) / h.density_bins,
-                             h.gradient_edge(g), h.gradient_edge(g + 1), static_cast<long long>(c));
+                             h.range.at(double(d) / h.density_bins),
+                             h.range.at(double(d + 1) / h.density_bins), h.gradient_edge(g),
+                             h.gradient_edge(g + 1), static_cast<long long>(c));
             }
         }
         check_written(f, path);
