@@ -5,10 +5,14 @@ other setting of it is both faster and more accurate), one panel per case.
     bench/plot_time_error.py bench/results/render-512.csv bench/results/render-512.png
     bench/plot_time_error.py bench/results/suite.csv bench/results/suite-time-psnr.png
 
-Reads a bench_render CSV (case, renderer, median_ms_per_frame, psnr_db) or the suite's
+Reads a bench_render CSV (case, renderer, median_ms_per_frame, psnr_db), the suite's
 suite.csv from `vvis bench --quick|--full` (rows of sections matrix and narrow-tf; a panel
-per case, transfer function and image size). Rows without a finite PSNR (renderers that
-show other quantities, rows not run) are left out.
+per case, transfer function and image size), or the renderers.csv of `vvis bench FILE`
+(renderer, median_ms, psnr_db: one panel, titled with the CSV's path).
+Rows without a finite PSNR (renderers that show other quantities, rows not run) are left
+out.
+
+    bench/plot_time_error.py out/renderers.csv out/renderers-time-psnr.png
 
 Needs python3-matplotlib (Debian), installed by scripts/install-deps.
 """
@@ -42,15 +46,20 @@ def number(text):
         return math.nan
 
 
-def panels(rows):
-    """{panel title: [(renderer, ms, psnr)]} for either CSV layout, in order of appearance."""
+def panels(rows, name):
+    """{panel title: [(renderer, ms, psnr)]} for any of the CSV layouts, in order of
+    appearance; name titles the one panel of a renderers.csv."""
     out = {}
     suite = rows and "section" in rows[0]
+    single = rows and "case" not in rows[0] and not suite
     for r in rows:
         if suite:
             if r["section"] not in ("matrix", "narrow-tf"):
                 continue
             title = f'{r["section"]}: {r["case"]} {r["tf"]} {r["width"]}x{r["height"]}'
+            ms = number(r["median_ms"])
+        elif single:
+            title = name
             ms = number(r["median_ms"])
         else:
             title = r["case"]
@@ -68,7 +77,7 @@ def main():
         return 2
     with open(sys.argv[1], newline="") as f:
         rows = list(csv.DictReader(f))
-    cases = panels(rows)
+    cases = panels(rows, sys.argv[1])
     if not cases:
         print(f"{sys.argv[1]}: no rows with a time and a PSNR", file=sys.stderr)
         return 1

@@ -182,6 +182,8 @@ void run(const BenchOptions& o) {
          {csv_path, [&](std::FILE* f) { io::write_bytes(f, csv.data(), csv.size(), csv_path); }}});
     std::printf("%s %dx%d, step %g, %d threads:\n\n%s\n", v.source.c_str(), width, height, o.step,
                 ref_stats.threads, md.c_str());
+    std::printf("plot of time against PSNR: python3 bench/plot_time_error.py %s %s\n",
+                csv_path.c_str(), io::join_path(o.out, "renderers-time-psnr.png").c_str());
 }
 
 }  // namespace

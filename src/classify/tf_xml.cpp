@@ -66,7 +66,8 @@ bool boolean(const Context& ctx, const pugi::xml_node& node, const char* name, b
     const std::string v = a.value();
     if (v == "true" || v == "1") return true;
     if (v == "false" || v == "0") return false;
-    ctx.fail(node, std::string("attribute '") + name + "' needs true or false, got '" + v + "'");
+    ctx.fail(node, std::string("attribute '") + name + "' needs true or false (or 1 or 0), got '" +
+                       v + "'");
 }
 
 Rgb color(const Context& ctx, const pugi::xml_node& node) {

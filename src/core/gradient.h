@@ -43,6 +43,9 @@ namespace vvis {
 struct float3 {
     float x = 0, y = 0, z = 0;
 };
+// compute_gradients writes every voxel's gradient: its buffer is not zero-filled first.
+template <>
+struct skip_default_init<float3> : std::true_type {};
 
 enum class GradientFilter { Central, FourthOrder };
 

@@ -16,10 +16,12 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <string>
 #include <type_traits>
 
 #include "classify/optics.h"
 #include "core/cpu_dispatch.h"
+#include "core/progress.h"
 #include "cpu/shearwarp_quantise.h"
 
 namespace vvis {
@@ -503,6 +505,8 @@ ShearWarpEncoding build_shearwarp_encoding(const Scene& scene, int axis, bool li
         // Pass 1: runs and sample counts per slice, their arrays in the encoding's arena.
         e.arena = std::make_unique<ChunkArena>();
         ChunkArena* arena = e.arena.get();
+        Progress progress(std::string("shear-warp encoding along ") + "xyz"[axis],
+                          volume.dims().count());
         tbb::parallel_for(
             tbb::blocked_range<int>(0, groups), [&](const tbb::blocked_range<int>& r) {
                 std::vector<Plane> planes(static_cast<size_t>(group));
@@ -533,9 +537,11 @@ ShearWarpEncoding build_shearwarp_encoding(const Scene& scene, int axis, bool li
                     }
                     for (int g = 0; g < n; ++g)
                         for (const SwRun& run : slices[g].runs) count += run.length;
+                    progress.advance(int64_t(n) * e.nu * e.nv);
                 }
                 encoded += count;
             });
+        progress.finish();
         std::vector<int64_t> first(size_t(e.nw) + 1, 0);
         for (int w = 0; w < e.nw; ++w)
             first[size_t(w) + 1] = first[size_t(w)] + e.slices[size_t(w)].sample_count;

@@ -9,6 +9,7 @@
 #include <type_traits>
 
 #include "core/cpu_dispatch.h"
+#include "core/progress.h"
 #include "cpu/shearwarp_quantise.h"
 #include "cpu/shearwarp_rle.h"
 
@@ -75,10 +76,13 @@ SwVoxels build_shearwarp_voxels(const Volume& volume, const GradientField* gradi
         const DensityLut lut = density_lut<T>(volume, nullptr);
         const Quantiser<T> quantiser(volume, gradients, voxels, lut);
         SwSample* out = field.samples.data();
+        Progress progress("shear-warp voxels", volume.dims().count());
         tbb::parallel_for(tbb::blocked_range<size_t>(0, field.samples.size(), size_t(1) << 16),
                           [&](const tbb::blocked_range<size_t>& r) {
                               quantise_voxels(quantiser, r.begin(), r.end(), out);
+                              progress.advance(int64_t(r.size()));
                           });
+        progress.finish();
         if constexpr (std::is_integral_v<T> && sizeof(T) <= 2) {
             // x_major[y + ny (z + nz x)] = voxel (x, y, z), in 32 x 32 tiles of each z plane.
             const Dims d = volume.dims();
