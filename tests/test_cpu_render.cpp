@@ -238,8 +238,9 @@ TEST(CpuRender, SkippingChangesTheWorkNotTheImage) {
     RenderSettings s;
     s.step = 0.7;
     s.hit_threshold = 0.3;
+    s.isovalue = 0.3;
     for (const char* name :
-         {"raycast-1", "raycast-2", "raycast-preint", "first-hit", "reference"}) {
+         {"raycast-1", "raycast-2", "raycast-preint", "first-hit", "iso", "reference"}) {
         RenderStats with, without;
         s.empty_space_skipping = true;
         const Image a = render(name, scene, view, s, &with);
@@ -461,7 +462,7 @@ TEST(CpuRender, RenderersThatIgnoreTheTfDoNotPayForItsGradients) {
     }
 }
 
-// iso walks its own rays: its stats count the densities it evaluated (they said 0).
+// iso's stats count the densities it evaluated, the bisection's included (they said 0).
 TEST(CpuRender, IsoReportsTheSamplesItTook) {
     const Volume v = make_test_sphere(32);
     SceneOptions so;

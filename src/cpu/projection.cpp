@@ -9,9 +9,8 @@ namespace vvis {
 
 namespace {
 
-// Bricks a projection may skip: first-hit skips bricks entirely below its threshold; mip,
-// minip and xray see every sample, and so does iso, which walks its own rays (render_iso:
-// it skips no bricks yet, a sparse isosurface costs as much as a dense one).
+// Bricks a projection may skip: first-hit skips bricks entirely below its threshold, iso
+// bricks whose range does not hold the isovalue; mip, minip and xray see every sample.
 struct BrickFilter {
     const BrickGrid* bricks = nullptr;
     double lo = 0, hi = 1;  // relevant when the brick's range meets [lo, hi]
@@ -195,53 +194,106 @@ bool find_isosurface(const Scene& scene, const RenderSettings& settings, const V
 
 namespace {
 
-// The iso renderer walks its own rays (bisection needs the ray, not only the samples).
+// The first crossing of the isovalue between consecutive samples, refined by bisection
+// (to a bracket below 1e-4 of the finest spacing) between their positions, Phong shaded
+// with the interpolated gradient there. On the ray-casting scaffold, so it skips the bricks
+// whose density range does not hold the isovalue: a skipped run of bricks is face-adjacent
+// and its bricks share their boundary voxels, so all of it lies on one side of the
+// isovalue, as the samples before and after the jump (both inside it) do. No crossing is
+// lost, and the image is the one without skipping (the sphere 512^3 at 512^2: 43.1 M
+// density evaluations without, 1.8 M with).
 template <class T>
-Image render_iso(const RayFrame& frame, const View& view, RenderStats* stats) {
-    const Scene& scene = *frame.scene;
-    const RenderSettings& settings = *frame.settings;
-    const GridSampler<T> sampler(*scene.volume, scene.gradients.get());
-    const Spacing sp = scene.volume->spacing();
-    const double inv_sp[3] = {1 / sp.x, 1 / sp.y, 1 / sp.z};
-    const PhongShading& ph = settings.iso_shading;
-    const Vec3f light = to_vec3f(frame.light), half = to_vec3f(frame.half);
-    Image image(view.width, view.height);
-    std::atomic<int64_t> rays{0}, hits{0}, samples{0};
-    tbb::parallel_for(0, view.height, [&](int py) {
-        int64_t n_rays = 0, n_hits = 0, n_samples = 0;
-        if (settings.cancelled()) return;
-        for (int px = 0; px < view.width; ++px) {
-            Vec3 o, d;
-            frame.camera.ray(px, py, &o, &d);
-            double t0, t1, t;
-            if (!clip_to_box(o, d, scene.box_max, &t0, &t1)) continue;
-            if (frame.camera.perspective) t0 = std::max(t0, 0.0);
-            if (t1 < t0) continue;  // the box lies behind the eye
-            ++n_rays;
-            if (!find_iso(sampler, scene, settings, o, d, t0, t1, frame.step, &t, &n_samples))
-                continue;
-            ++n_hits;
-            const GridSample s =
-                sampler.linear((o.x + d.x * t) * inv_sp[0], (o.y + d.y * t) * inv_sp[1],
-                               (o.z + d.z * t) * inv_sp[2], true);
-            const LightTerms lt = light_terms(s.gradient, s.gradient_length, light, half);
-            const double diffuse = ph.ambient + ph.diffuse * lt.n_dot_l;
-            const double spec = ph.specular * std::pow(double(lt.n_dot_h), ph.exponent);
-            const Rgb& c = settings.iso_color;
-            image.set(px, py, float(std::min(1.0, c.r * diffuse + spec)),
-                      float(std::min(1.0, c.g * diffuse + spec)),
-                      float(std::min(1.0, c.b * diffuse + spec)), 1.0f);
+class Iso {
+  public:
+    Iso(const RayFrame& f, const GridSampler<T>& sampler, const BrickFilter& filter,
+        std::atomic<int64_t>* refine_samples)
+        : sampler_(sampler),
+          filter_(filter),
+          settings_(*f.settings),
+          iso_(f.settings->isovalue),
+          light_(to_vec3f(f.light)),
+          half_(to_vec3f(f.half)),
+          refine_samples_(refine_samples) {
+        const Spacing sp = f.scene->volume->spacing();
+        min_spacing_ = std::min({sp.x, sp.y, sp.z});
+    }
+    ~Iso() { *refine_samples_ += refined_; }
+    Iso(const Iso&) = delete;
+    Iso& operator=(const Iso&) = delete;
+
+    void begin() { hit_ = have_prev_ = false; }
+    void gap() {}  // the skipped samples lie on the same side as the ones around them
+    bool relevant(int64_t b) const { return filter_.relevant(b); }
+    template <class G>
+    bool visit(GridSample& s, double t, double, const G&) {
+        const double f = double(s.density) - iso_;
+        if (!have_prev_ && f == 0) return shade(s.x, s.y, s.z);
+        if (have_prev_ && ((prev_f_ < 0) != (f < 0) || f == 0)) {
+            // Bisection between the two positions, in t (world units along the ray).
+            const double ta = prev_t_, tb = t;
+            const auto at = [&](double tm, double* p) {
+                const double w = tb > ta ? (tm - ta) / (tb - ta) : 0;
+                p[0] = prev_[0] + w * (s.x - prev_[0]);
+                p[1] = prev_[1] + w * (s.y - prev_[1]);
+                p[2] = prev_[2] + w * (s.z - prev_[2]);
+            };
+            double lo = ta, hi = tb, flo = prev_f_, p[3];
+            while (hi - lo > 1e-4 * min_spacing_) {
+                const double mid = 0.5 * (lo + hi);
+                at(mid, p);
+                const double fm =
+                    double(
+                        sampler_.sample(settings_.interpolation, p[0], p[1], p[2], false).density) -
+                    iso_;
+                ++refined_;
+                if ((fm < 0) == (flo < 0) && fm != 0) {
+                    lo = mid;
+                    flo = fm;
+                } else {
+                    hi = mid;
+                }
+            }
+            at(0.5 * (lo + hi), p);
+            return shade(p[0], p[1], p[2]);
         }
-        rays += n_rays;
-        hits += n_hits;
-        samples += n_samples;
-    });
-    stats->rays = rays;
-    stats->samples = samples;       // density evaluations, the bisection's included
-    stats->rays_terminated = hits;  // an iso ray ends at its hit
-    stats->cancelled = settings.cancelled();
-    return image;
-}
+        prev_f_ = f;
+        prev_t_ = t;
+        prev_[0] = s.x, prev_[1] = s.y, prev_[2] = s.z;
+        have_prev_ = true;
+        return true;
+    }
+    bool terminated() const { return hit_; }  // an iso ray ends at its hit
+    void finish(float* px) const {
+        if (!hit_) return;
+        px[0] = color_.r, px[1] = color_.g, px[2] = color_.b, px[3] = 1;
+    }
+
+  private:
+    bool shade(double x, double y, double z) {
+        const GridSample g = sampler_.linear(x, y, z, true);
+        const LightTerms lt = light_terms(g.gradient, g.gradient_length, light_, half_);
+        const PhongShading& ph = settings_.iso_shading;
+        const double diffuse = ph.ambient + ph.diffuse * lt.n_dot_l;
+        const double spec = ph.specular * std::pow(double(lt.n_dot_h), ph.exponent);
+        const Rgb& c = settings_.iso_color;
+        color_ = {float(std::min(1.0, c.r * diffuse + spec)),
+                  float(std::min(1.0, c.g * diffuse + spec)),
+                  float(std::min(1.0, c.b * diffuse + spec))};
+        hit_ = true;
+        return false;
+    }
+
+    const GridSampler<T>& sampler_;
+    BrickFilter filter_;
+    const RenderSettings& settings_;
+    double iso_ = 0, min_spacing_ = 1;
+    Vec3f light_, half_;
+    std::atomic<int64_t>* refine_samples_;
+    int64_t refined_ = 0;
+    bool hit_ = false, have_prev_ = false;
+    double prev_f_ = 0, prev_t_ = 0, prev_[3] = {0, 0, 0};
+    Rgb color_;
+};
 
 }  // namespace
 
@@ -272,6 +324,10 @@ Image ProjectionRenderer::render(const Scene& scene, const View& view,
     filter.bricks = scene.bricks.get();
     filter.skip = settings.empty_space_skipping && filter.bricks;
     if (mode_ == Mode::FirstHit) filter.lo = settings.hit_threshold, filter.hi = 1.0;
+    // iso: the bricks whose range holds the isovalue, widened by a little for the rounding
+    // of interpolated densities.
+    if (mode_ == Mode::Iso)
+        filter.lo = settings.isovalue - 1e-6, filter.hi = settings.isovalue + 1e-6;
     Image image = visit_voxels(*scene.volume, [&](const auto* voxels) {
         using T = std::remove_cv_t<std::remove_pointer_t<decltype(voxels)>>;
         const bool skip = settings.empty_space_skipping;
@@ -293,7 +349,12 @@ Image ProjectionRenderer::render(const Scene& scene, const View& view,
             case Mode::Iso:
                 break;
         }
-        return render_iso<T>(frame, view, &st);
+        std::atomic<int64_t> refined{0};
+        Image im = cast_rays<Iso<T>>(
+            frame, view, skip, sampler, [&] { return Iso<T>(frame, sampler, filter, &refined); },
+            &st);
+        st.samples += refined;  // density evaluations, the bisection's included
+        return im;
     });
     st.render_ms = rays.ms();
     return frame_scope.finish(std::move(image));
