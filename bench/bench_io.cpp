@@ -109,7 +109,7 @@ int main(int argc, char** argv) {
                                       size_t(threads));
             const double ms = median_ms(runs, [&] {
                 const vvis::GradientField g = vvis::compute_gradients(vol, filter);
-                if (g.length.size() != size_t(vol.voxel_count())) std::abort();
+                if (g.count() != size_t(vol.voxel_count())) std::abort();
             });
             std::printf("| %s | %d | %.1f | %.0f |\n", what.c_str(), threads, ms, mb / (ms / 1000));
             if (csv)

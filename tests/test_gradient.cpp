@@ -14,9 +14,10 @@
 namespace vvis {
 
 namespace {
-// Relative float comparison for gradient components (exact up to float rounding).
+// Relative comparison for gradient components: exact up to the field's half storage,
+// which rounds a component to within 2^-11 of itself (gradient.h), and float rounding.
 void expect_close(float actual, double expected) {
-    EXPECT_NEAR(actual, expected, 1e-6 * std::fabs(expected) + 1e-12);
+    EXPECT_NEAR(actual, expected, 5e-4 * std::fabs(expected) + 1e-12);
 }
 
 GradientField gradients_with_threads(const Volume& vol, int threads) {
@@ -26,6 +27,32 @@ GradientField gradients_with_threads(const Volume& vol, int threads) {
     return g;
 }
 }  // namespace
+
+TEST(Gradient, HalvesRoundTripAndRoundToNearestEven) {
+    // Every finite half decodes and encodes back to itself (normals and subnormals).
+    for (uint32_t h = 0; h < 0x10000; ++h) {
+        if ((h & 0x7c00) == 0x7c00) continue;  // infinities and NaN: never stored
+        const float f = half_to_float(uint16_t(h));
+        ASSERT_EQ(float_to_half(f), h == 0x8000 ? 0x8000 : h) << h;
+    }
+    EXPECT_EQ(half_to_float(0x3c00), 1.0f);
+    EXPECT_EQ(half_to_float(0x0001), std::ldexp(1.0f, -24));  // the smallest subnormal
+    EXPECT_EQ(half_to_float(0xc000), -2.0f);
+#ifdef __FLT16_MAX__
+    // Arbitrary floats round as the compiler's own _Float16 conversion does.
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> exponent(-30, 5);
+    for (int n = 0; n < 200000; ++n) {
+        const float f =
+            std::ldexp(1.0f + float(rng() % (1u << 23)) / float(1u << 23), int(exponent(rng))) *
+            (rng() % 2 ? 1.0f : -1.0f);
+        const _Float16 ref = static_cast<_Float16>(f);
+        uint16_t bits = 0;
+        std::memcpy(&bits, &ref, 2);
+        ASSERT_EQ(float_to_half(f), bits) << f;
+    }
+#endif
+}
 
 TEST(Gradient, AnisotropicLinearRampIsExactEverywhere) {
     // value = x + 0.5 y + 0.25 z in world units; all values are multiples of 1/8, exact in
@@ -60,8 +87,8 @@ TEST(Gradient, EachAxisSeparatelyUInt8) {
         const GradientField g = compute_gradients(vol);
         const double s[3] = {spacing.x, spacing.y, spacing.z};
         const double expected = 10.0 / 255.0 / s[axis];
-        for (size_t v = 0; v < g.gradient.size(); ++v) {
-            const float c[3] = {g.gradient[v].x, g.gradient[v].y, g.gradient[v].z};
+        for (size_t v = 0; v < g.count(); ++v) {
+            const float c[3] = {g.at(v).x, g.at(v).y, g.at(v).z};
             for (int other = 0; other < 3; ++other) {
                 if (other == axis) {
                     expect_close(c[other], expected);
@@ -69,7 +96,7 @@ TEST(Gradient, EachAxisSeparatelyUInt8) {
                     EXPECT_EQ(c[other], 0.0f);
                 }
             }
-            expect_close(g.length[v], expected);
+            expect_close(g.length_at(v), expected);
         }
         expect_close(g.max_length, expected);
     }
@@ -107,9 +134,9 @@ TEST(Gradient, NegativeSlopeAndLength) {
 
 TEST(Gradient, ConstantVolumeHasZeroGradient) {
     const GradientField g = compute_gradients(make_constant({4, 5, 6}, VoxelType::UInt16, 1234));
-    for (float l : g.length) EXPECT_EQ(l, 0.0f);
+    for (size_t v = 0; v < g.count(); ++v) EXPECT_EQ(g.length_at(v), 0.0f);
     EXPECT_EQ(g.max_length, 0.0f);
-    EXPECT_EQ(g.byte_count(), size_t(4 * 5 * 6) * 16);
+    EXPECT_EQ(g.byte_count(), (size_t(4 * 5 * 6) * 3 + 1) * 2) << "6 bytes per voxel";
 }
 
 TEST(Gradient, OneAndTwoThreadsGiveIdenticalResults) {
@@ -117,11 +144,9 @@ TEST(Gradient, OneAndTwoThreadsGiveIdenticalResults) {
     const Volume vol = make_marschner_lobb(41, VoxelType::UInt16);
     const GradientField one = gradients_with_threads(vol, 1);
     const GradientField two = gradients_with_threads(vol, 2);
-    ASSERT_EQ(one.gradient.size(), two.gradient.size());
+    ASSERT_EQ(one.count(), two.count());
     EXPECT_EQ(
-        std::memcmp(one.gradient.data(), two.gradient.data(), one.gradient.size() * sizeof(float3)),
-        0);
-    EXPECT_EQ(std::memcmp(one.length.data(), two.length.data(), one.length.size() * 4), 0);
+        std::memcmp(one.packed.data(), two.packed.data(), one.packed.size() * sizeof(uint16_t)), 0);
     EXPECT_EQ(one.max_length, two.max_length);
     EXPECT_GT(one.max_length, 0.0f);
     set_progress_enabled(true);
@@ -145,9 +170,9 @@ TEST(Gradient, NaNVoxelsCountAsDensityZero) {
     for (int n = 0; n < 200; ++n) big.voxels<float>()[rng() % big.voxel_count()] = nan;
     big.update_value_range();
     const GradientField gb = compute_gradients(big);
-    for (size_t v = 0; v < gb.gradient.size(); ++v) {
-        ASSERT_TRUE(std::isfinite(gb.gradient[v].x) && std::isfinite(gb.gradient[v].y) &&
-                    std::isfinite(gb.gradient[v].z) && std::isfinite(gb.length[v]))
+    for (size_t v = 0; v < gb.count(); ++v) {
+        ASSERT_TRUE(std::isfinite(gb.at(v).x) && std::isfinite(gb.at(v).y) &&
+                    std::isfinite(gb.at(v).z) && std::isfinite(gb.length_at(v)))
             << v;
     }
     EXPECT_TRUE(std::isfinite(gb.max_length));

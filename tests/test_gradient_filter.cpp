@@ -59,8 +59,8 @@ double3 marschner_lobb_gradient(int64_t n, int64_t i, int64_t j, int64_t k) {
 }  // namespace
 
 // Fourth-order gradients of p(i) + q(j) + r(k) against the polynomials' derivatives: exact
-// (float rounding) at every voxel, or at every voxel off the faces when faces = false; returns
-// the worst error of central differences at the same voxels.
+// (up to the half storage) at every voxel, or at every voxel off the faces when faces = false;
+// returns the worst error of central differences at the same voxels.
 double expect_fourth_order_exact(const Quartic q[3], bool faces) {
     const Dims n{7, 6, 8};
     const Spacing sp{0.5, 2, 1.5};
@@ -84,7 +84,8 @@ double expect_fourth_order_exact(const Quartic q[3], bool faces) {
                 const bool in[3] = {inside(i, n.x), inside(j, n.y), inside(k, n.z)};
                 for (int axis = 0; axis < 3; ++axis) {
                     if (!in[axis]) continue;
-                    EXPECT_NEAR(got[axis], e[axis], 1e-5 * std::fabs(e[axis]) + 1e-9) << axis;
+                    // Up to the field's half storage (within 2^-11 of the value, gradient.h).
+                    EXPECT_NEAR(got[axis], e[axis], 5e-4 * std::fabs(e[axis]) + 1e-9) << axis;
                     central_worst = std::max(central_worst, std::fabs(central[axis] - e[axis]));
                 }
             }
@@ -118,12 +119,12 @@ TEST(GradientFilter, FourthOrderFallsBackToCentralOnShortAxes) {
         const GradientField four = compute_gradients(cut, GradientFilter::FourthOrder);
         const GradientField central = compute_gradients(cut);
         bool y_differs = false;
-        for (size_t v = 0; v < four.gradient.size(); ++v) {
-            EXPECT_EQ(four.gradient[v].x, central.gradient[v].x) << v;
+        for (size_t v = 0; v < four.count(); ++v) {
+            EXPECT_EQ(four.at(v).x, central.at(v).x) << v;
             if (cut.dims().z == 1) {
-                EXPECT_EQ(four.gradient[v].z, 0.0f) << v;
+                EXPECT_EQ(four.at(v).z, 0.0f) << v;
             }
-            y_differs |= four.gradient[v].y != central.gradient[v].y;
+            y_differs |= four.at(v).y != central.at(v).y;
         }
         EXPECT_TRUE(y_differs) << "along y (9 voxels) the five-point stencils apply";
     }
@@ -155,8 +156,8 @@ TEST(GradientFilter, FourthOrderAtLeastHalvesTheNormalErrorOnMarschnerLobb) {
         if (el < 0.1 * emax) continue;
         ++count;
         for (int m = 0; m < 2; ++m) {
-            const float3 g = f[m].gradient[v];
-            const double dot = (g.x * e.x + g.y * e.y + g.z * e.z) / (f[m].length[v] * el);
+            const float3 g = f[m].at(v);
+            const double dot = (g.x * e.x + g.y * e.y + g.z * e.z) / (f[m].length_at(v) * el);
             angle[m] += std::acos(std::clamp(dot, -1.0, 1.0));
         }
     }
@@ -170,7 +171,7 @@ TEST(GradientFilter, FourthOrderAtLeastHalvesTheNormalErrorOnMarschnerLobb) {
 TEST(GradientFilter, ConstantVolumeAndThreadInvariance) {
     const GradientField g = compute_gradients(make_constant({7, 5, 6}, VoxelType::UInt16, 1234),
                                               GradientFilter::FourthOrder);
-    for (float l : g.length) EXPECT_EQ(l, 0.0f);
+    for (size_t v = 0; v < g.count(); ++v) EXPECT_EQ(g.length_at(v), 0.0f);
     EXPECT_EQ(g.max_length, 0.0f);
     set_progress_enabled(false);
     const Volume vol = make_marschner_lobb(41, VoxelType::UInt16);
@@ -178,10 +179,9 @@ TEST(GradientFilter, ConstantVolumeAndThreadInvariance) {
     tbb::task_arena(1).execute([&] { one = compute_gradients(vol, GradientFilter::FourthOrder); });
     tbb::task_arena(2).execute([&] { two = compute_gradients(vol, GradientFilter::FourthOrder); });
     set_progress_enabled(true);
-    ASSERT_EQ(one.gradient.size(), two.gradient.size());
+    ASSERT_EQ(one.count(), two.count());
     EXPECT_EQ(
-        std::memcmp(one.gradient.data(), two.gradient.data(), one.gradient.size() * sizeof(float3)),
-        0);
+        std::memcmp(one.packed.data(), two.packed.data(), one.packed.size() * sizeof(uint16_t)), 0);
     EXPECT_EQ(one.max_length, two.max_length);
     EXPECT_GT(one.max_length, 0.0f);
 }

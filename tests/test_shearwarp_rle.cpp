@@ -111,7 +111,7 @@ TEST(ShearWarp, RunLengthEncodingSkipsExactlyTheInvisibleSamples) {
                 };
                 const auto gradient_bin = [&](size_t idx) {
                     if (!gradient_bins) return 0;
-                    const float3& g = scene.gradients->gradient[idx];
+                    const float3 g = scene.gradients->at(idx);
                     const double q_scale = 32767.0 / scene.gradients->max_length;
                     const double q[3] = {double(std::lround(g.x * q_scale)),
                                          double(std::lround(g.y * q_scale)),
@@ -238,7 +238,7 @@ void voxel_field_encodings_agree(const Volume& v) {
         int64_t wrong = 0;
         for (size_t i = 0; i < field.samples.size(); ++i) {
             const SwSample& q = field.samples[i];
-            const float3& g = scene.gradients->gradient[i];
+            const float3 g = scene.gradients->at(i);
             const double c[3] = {g.x * inv_gmax, g.y * inv_gmax, g.z * inv_gmax};
             wrong += q.density != std::lround(v.density(i) * 65535.0);
             for (int a = 0; a < 3; ++a)

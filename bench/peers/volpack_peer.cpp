@@ -207,12 +207,12 @@ void VolPackPeer::Impl::build_voxels() {
                 RawVoxel& r = voxels[idx];
                 r.density = uint8_t(std::lround(double(vol.density(idx)) * 255));
                 if (g) {
-                    const float3 gr = g->gradient[idx];
+                    const float3 gr = g->at(idx);
                     const double gx = -gr.x * sp.x, gy = -gr.y * sp.y, gz = -gr.z * sp.z;
                     if (gx != 0 || gy != 0 || gz != 0)
                         r.normal = uint16_t(vpNormalIndex(gx, gy, gz));
                     r.gradient = uint8_t(
-                        std::lround(std::clamp(g->length[idx] * inv_max, 0.0f, 1.0f) * 255));
+                        std::lround(std::clamp(g->length_at(idx) * inv_max, 0.0f, 1.0f) * 255));
                 }
             }
         }

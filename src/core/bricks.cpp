@@ -3,6 +3,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <cmath>
 #include <string>
 
 #include "core/error.h"
@@ -20,11 +21,16 @@ template <class T>
 BrickRange brick_range(const T* voxels, const Volume& vol, const GradientField* gradients,
                        int64_t i0, int64_t i1, int64_t j0, int64_t j1, int64_t k0, int64_t k1) {
     const double scale = vol.density_scale(), offset = vol.density_offset();
-    float dmin = 1, dmax = 0, gmin = 0, gmax = 0;
-    if (gradients) {
-        gmin = gradients->length[vol.index(i0, j0, k0)];
-        gmax = gmin;
-    }
+    float dmin = 1, dmax = 0;
+    // Gradient lengths as squares (length_of without its square root, which is monotonic:
+    // the extremes' roots are the extremes of length_at, one root per brick, not per voxel).
+    double g2min = 0, g2max = 0;
+    const auto square = [&](size_t idx) {
+        const float3 g = gradients->at(idx);
+        const double x = g.x, y = g.y, z = g.z;
+        return x * x + y * y + z * z;
+    };
+    if (gradients) g2min = g2max = square(vol.index(i0, j0, k0));
     for (int64_t k = k0; k < k1; ++k) {
         for (int64_t j = j0; j < j1; ++j) {
             const size_t row = vol.index(0, j, k);
@@ -34,15 +40,15 @@ BrickRange brick_range(const T* voxels, const Volume& vol, const GradientField* 
                 dmax = d > dmax ? d : dmax;
             }
             if (gradients) {
-                const float* g = gradients->length.data() + row;
                 for (int64_t i = i0; i < i1; ++i) {
-                    gmin = g[i] < gmin ? g[i] : gmin;
-                    gmax = g[i] > gmax ? g[i] : gmax;
+                    const double g2 = square(row + size_t(i));
+                    g2min = g2 < g2min ? g2 : g2min;
+                    g2max = g2 > g2max ? g2 : g2max;
                 }
             }
         }
     }
-    return {dmin, dmax, gmin, gmax};
+    return {dmin, dmax, float(std::sqrt(g2min)), float(std::sqrt(g2max))};
 }
 }  // namespace
 
@@ -57,7 +63,7 @@ BrickGrid::BrickGrid(const Dims& voxel_dims, int brick_size)
 
 BrickGrid build_bricks(const Volume& vol, const GradientField* gradients, int brick_size) {
     if (vol.empty()) return BrickGrid();
-    if (gradients) VVIS_CHECK_EQ(gradients->length.size(), size_t(vol.voxel_count()));
+    if (gradients) VVIS_CHECK_EQ(gradients->count(), size_t(vol.voxel_count()));
     BrickGrid grid(vol.dims(), brick_size);
     grid.set_has_gradients(gradients != nullptr);
     const Dims n = vol.dims();

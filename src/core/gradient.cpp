@@ -90,19 +90,21 @@ double apply(const Stencil& st, int64_t stride, F f) {
     return g;
 }
 
+// Returns the largest squared gradient length of the slab.
 template <class T>
-float gradient_slab(const T* voxels, const Volume& vol, GradientFilter filter, int64_t k0,
-                    int64_t k1, GradientField& out) {
+double gradient_slab(const T* voxels, const Volume& vol, GradientFilter filter, int64_t k0,
+                     int64_t k1, GradientField& out) {
     const Dims& n = vol.dims();
     const Spacing& s = vol.spacing();
     const double scale = vol.density_scale(), offset = vol.density_offset();
     const int64_t sy_stride = n.x, sz_stride = n.x * n.y;
+    const double inv_unit[3] = {1.0 / out.unit[0], 1.0 / out.unit[1], 1.0 / out.unit[2]};
     // The stencils along x, one per column, made once; the interior ones are all alike.
     std::vector<Stencil> sxs(size_t(n.x));
     for (int64_t i = 0; i < n.x; ++i) sxs[size_t(i)] = stencil(filter, i, n.x, s.x);
     const int64_t lo = std::min(interior_start(filter, n.x), n.x), hi = std::max(lo, n.x - lo);
     const Stencil inner = n.x > 2 ? sxs[size_t(lo)] : Stencil{};
-    float slab_max = 0;
+    double slab_max = 0;
     for (int64_t k = k0; k < k1; ++k) {
         const Stencil sz = stencil(filter, k, n.z, s.z);
         for (int64_t j = 0; j < n.y; ++j) {
@@ -114,10 +116,15 @@ float gradient_slab(const T* voxels, const Volume& vol, GradientFilter filter, i
                 const double gx = apply<decltype(count)::value>(sx, 1, f);
                 const double gy = apply<-1>(sy, sy_stride, f);
                 const double gz = apply<-1>(sz, sz_stride, f);
-                const float len = float(std::sqrt(gx * gx + gy * gy + gz * gz));
-                out.gradient[row + size_t(i)] = {float(gx), float(gy), float(gz)};
-                out.length[row + size_t(i)] = len;
-                slab_max = std::max(slab_max, len);
+                uint16_t* h = out.packed.data() + 3 * (row + size_t(i));
+                h[0] = float_to_half(float(gx * inv_unit[0]));
+                h[1] = float_to_half(float(gy * inv_unit[1]));
+                h[2] = float_to_half(float(gz * inv_unit[2]));
+                // The square of length_of(decoded): its root is taken once, for the maximum.
+                const double x = double(half_to_float(h[0]) * out.unit[0]),
+                             y = double(half_to_float(h[1]) * out.unit[1]),
+                             z = double(half_to_float(h[2]) * out.unit[2]);
+                slab_max = std::max(slab_max, x * x + y * y + z * z);
             };
             const auto any = std::integral_constant<int, -1>();
             for (int64_t i = 0; i < lo; ++i) voxel(i, sxs[size_t(i)], any);
@@ -139,34 +146,44 @@ GradientField compute_gradients(const Volume& vol, GradientFilter filter) {
     if (vol.empty()) return field;
     const Dims n = vol.dims();
     field.dims = n;
-    // 16 bytes per voxel: checked before allocating, so that a volume whose gradients do not
+    // 6 bytes per voxel: checked before allocating, so that a volume whose gradients do not
     // fit is an error naming the need, not the OOM killer minutes later.
-    const uint64_t bytes = uint64_t(vol.voxel_count()) * (sizeof(float3) + sizeof(float));
+    const uint64_t bytes = (3 * uint64_t(vol.voxel_count()) + 1) * sizeof(uint16_t);
     const uint64_t available = available_memory_bytes();
     if (bytes > available)
         throw InputError(vol.source.empty() ? std::string("volume") : vol.source, "gradients",
                          "the gradient field needs " + std::to_string(bytes >> 20) +
-                             " MiB (16 bytes per voxel), " + std::to_string(available >> 20) +
+                             " MiB (6 bytes per voxel), " + std::to_string(available >> 20) +
                              " MiB are available: use a TF without lighting or gradient ranges "
                              "(and a renderer that reads no gradients), or a smaller volume");
-    field.gradient.resize(size_t(vol.voxel_count()));
-    field.length.resize(size_t(vol.voxel_count()));
+    field.packed.resize(3 * size_t(vol.voxel_count()) + 1);
+    field.packed.back() = 0;
+    // The units (gradient.h): the densities the voxels take span `range`.
+    const auto density = [&](double v) {
+        return std::clamp(v * vol.density_scale() + vol.density_offset(), 0.0, 1.0);
+    };
+    double range = std::fabs(density(vol.value_max()) - density(vol.value_min()));
+    if (!(range > 0) || !std::isfinite(range)) range = 1;
+    const Spacing& sp = vol.spacing();
+    field.unit[0] = float(range / sp.x);
+    field.unit[1] = float(range / sp.y);
+    field.unit[2] = float(range / sp.z);
 
     Progress progress("gradients", vol.voxel_count());
     std::mutex max_mutex;
-    float max_length = 0;
+    double max_square = 0;
     visit_voxels(vol, [&](const auto* voxels) {
         tbb::parallel_for(
             tbb::blocked_range<int64_t>(0, n.z, 1), [&](const tbb::blocked_range<int64_t>& r) {
-                const float m = gradient_slab(voxels, vol, filter, r.begin(), r.end(), field);
+                const double m = gradient_slab(voxels, vol, filter, r.begin(), r.end(), field);
                 progress.advance(n.x * n.y * int64_t(r.size()));
                 // max is order independent: the result is thread-count free.
                 std::lock_guard<std::mutex> lock(max_mutex);
-                max_length = std::max(max_length, m);
+                max_square = std::max(max_square, m);
             });
     });
     progress.finish();
-    field.max_length = max_length;
+    field.max_length = float(std::sqrt(max_square));  // = the largest length_at
     return field;
 }
 

@@ -31,8 +31,13 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <string>
 #include <vector>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "core/memory.h"
 
@@ -43,9 +48,65 @@ namespace vvis {
 struct float3 {
     float x = 0, y = 0, z = 0;
 };
-// compute_gradients writes every voxel's gradient: its buffer is not zero-filled first.
-template <>
-struct skip_default_init<float3> : std::true_type {};
+
+// IEEE 754 binary16 ("half") for the gradient field's storage: round to nearest even,
+// normals and subnormals exact both ways (infinities and NaN never occur there).
+inline uint16_t float_to_half(float f) {
+    uint32_t x = 0;
+    std::memcpy(&x, &f, 4);
+    const uint16_t sign = uint16_t((x >> 16) & 0x8000);
+    x &= 0x7fffffff;
+    if (x >= 0x477ff000) return uint16_t(sign | (x > 0x7f800000 ? 0x7e00 : 0x7c00));
+    if (x < 0x38800000) {  // below 2^-14: a subnormal half, in units of 2^-24
+        float a = 0;
+        std::memcpy(&a, &x, 4);
+        return uint16_t(sign | uint16_t(std::nearbyint(a * 16777216.0f)));
+    }
+    x += 0xfff + ((x >> 13) & 1);  // to nearest, ties to even
+    return uint16_t(sign | uint16_t((x - (uint32_t(127 - 15) << 23)) >> 13));
+}
+inline float half_to_float(uint16_t h) {
+    // The half's bits in a float's exponent and mantissa are the value times 2^-112, for
+    // normals and subnormals alike: scale back (exact), then the sign.
+    const uint32_t bits = uint32_t(h & 0x7fff) << 13;
+    float f = 0;
+    std::memcpy(&f, &bits, 4);
+    f *= 5.192296858534828e33f;  // 2^112
+    uint32_t out = 0;
+    std::memcpy(&out, &f, 4);
+    out |= uint32_t(h & 0x8000) << 16;
+    std::memcpy(&f, &out, 4);
+    return f;
+}
+
+// Four halves at once (half_to_float on four lanes, GCC/Clang vector extensions: SSE2 on
+// x86-64 without -march flags).
+typedef float Float4 __attribute__((vector_size(16)));
+inline Float4 halves_to_floats(const uint16_t* h) {
+#if defined(__SSE2__)
+    // One 8-byte load, the halves widened to 32-bit lanes.
+    const __m128i bits = _mm_unpacklo_epi16(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(h)),
+                                            _mm_setzero_si128());
+    const __m128i mag = _mm_slli_epi32(_mm_and_si128(bits, _mm_set1_epi32(0x7fff)), 13);
+    const __m128i sign = _mm_slli_epi32(_mm_and_si128(bits, _mm_set1_epi32(0x8000)), 16);
+    const __m128 f = _mm_mul_ps(_mm_castsi128_ps(mag), _mm_set1_ps(5.192296858534828e33f));
+    return Float4(_mm_or_ps(f, _mm_castsi128_ps(sign)));
+#else
+    typedef uint32_t U4 __attribute__((vector_size(16)));
+    uint16_t q[4];
+    std::memcpy(q, h, sizeof q);
+    const U4 bits = U4{q[0], q[1], q[2], q[3]};
+    const U4 mag = (bits & 0x7fffu) << 13;
+    Float4 f;
+    std::memcpy(&f, &mag, sizeof f);
+    f *= 5.192296858534828e33f;  // 2^112
+    U4 out;
+    std::memcpy(&out, &f, sizeof out);
+    out |= (bits & 0x8000u) << 16;
+    std::memcpy(&f, &out, sizeof f);
+    return f;
+#endif
+}
 
 enum class GradientFilter { Central, FourthOrder };
 
@@ -65,24 +126,49 @@ inline const char* gradient_filter_names() {
     return "central, fourth-order";
 }
 
+// The gradient per voxel, 6 bytes each (it was 16: float components and length). Each
+// component is stored as a half of g_a / unit[a], unit[a] = (the data's density range) /
+// spacing_a: the stencils' weights bound |g_a| spacing_a by 3.34 times the density range,
+// so the stored numbers lie within +-3.34 whatever the data type, spacing or range, and a
+// half's 11 significant bits give every component to 2^-11 of itself (0.03 degrees of
+// direction; a 16-bit scan's adjacent levels are normals, not subnormals). Lengths are
+// those of the decoded components (length_of), so max_length, the bricks' ranges, the
+// histograms and the renderers agree on every voxel.
 struct GradientField {
     Dims dims;
     GradientFilter filter = GradientFilter::Central;
-    LargeVector<float3> gradient;  // ∇density in 1/(world unit), voxel order as the Volume
-    LargeVector<float> length;     // |∇density|
-    float max_length = 0;          // largest |∇density| (0 for a constant volume)
+    // Three halves per voxel in voxel order, and one more at the end, so that a renderer
+    // may load four halves (a voxel and the next one's x) at any voxel.
+    LargeVector<uint16_t> packed;
+    float unit[3] = {1, 1, 1};  // world gradient of a stored 1.0, per axis
+    float max_length = 0;       // largest |∇density| (0 for a constant volume)
 
-    bool empty() const { return gradient.empty(); }
+    bool empty() const { return packed.empty(); }
+    size_t count() const { return packed.empty() ? 0 : (packed.size() - 1) / 3; }
     size_t index(int64_t i, int64_t j, int64_t k) const {
         return size_t(i + dims.x * (j + dims.y * k));
     }
-    const float3& at(int64_t i, int64_t j, int64_t k) const { return gradient[index(i, j, k)]; }
-    float length_at(int64_t i, int64_t j, int64_t k) const { return length[index(i, j, k)]; }
-    // Bytes held (16 per voxel), for memory budgets.
-    size_t byte_count() const {
-        return gradient.size() * sizeof(float3) + length.size() * sizeof(float);
+    // ∇density in 1/(world unit) of voxel idx (four halves read: the padding half at the
+    // end makes that safe at the last voxel).
+    float3 at(size_t idx) const {
+        const Float4 g = halves_to_floats(packed.data() + 3 * idx);
+        return {g[0] * unit[0], g[1] * unit[1], g[2] * unit[2]};
     }
+    float3 at(int64_t i, int64_t j, int64_t k) const { return at(index(i, j, k)); }
+    float length_at(size_t idx) const;
+    float length_at(int64_t i, int64_t j, int64_t k) const { return length_at(index(i, j, k)); }
+    // Bytes held (6 per voxel), for memory budgets.
+    size_t byte_count() const { return packed.size() * sizeof(uint16_t); }
 };
+
+// |g| as every user of the field computes it (in double, rounded to float once).
+inline float length_of(const float3& g) {
+    const double x = g.x, y = g.y, z = g.z;
+    return float(std::sqrt(x * x + y * y + z * z));
+}
+inline float GradientField::length_at(size_t idx) const {
+    return length_of(at(idx));
+}
 
 GradientField compute_gradients(const Volume& vol, GradientFilter filter = GradientFilter::Central);
 

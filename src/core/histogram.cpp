@@ -123,7 +123,7 @@ Histogram2D compute_histogram_2d(const Volume& vol, const GradientField& gradien
                                  int density_bins, int gradient_bins, DensityRange range) {
     VVIS_CHECK(density_bins >= 1 && gradient_bins >= 1);
     VVIS_CHECK(range.hi > range.lo);
-    VVIS_CHECK_EQ(gradients.length.size(), size_t(vol.voxel_count()));
+    VVIS_CHECK_EQ(gradients.count(), size_t(vol.voxel_count()));
     Histogram2D h;
     h.range = range;
     h.density_bins = density_bins;
@@ -137,12 +137,12 @@ Histogram2D compute_histogram_2d(const Volume& vol, const GradientField& gradien
     const double scale = vol.density_scale(), offset = vol.density_offset();
     const double g_max = gradients.max_length;
     const BinOf bin_of(range, density_bins);
-    const float* length = gradients.length.data();
     h.counts = accumulate(vol, cells, "2D histogram",
                           [&](const auto* voxels, size_t begin, size_t end, Counts& counts) {
                               for (size_t v = begin; v < end; ++v) {
                                   const int d = bin_of(density_of(voxels[v], scale, offset));
-                                  const int g = gradient_bin(length[v], g_max, gradient_bins);
+                                  const int g =
+                                      gradient_bin(gradients.length_at(v), g_max, gradient_bins);
                                   ++counts[size_t(g) + size_t(gradient_bins) * size_t(d)];
                               }
                           });

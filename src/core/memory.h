@@ -35,13 +35,6 @@ void release_cached_blocks();
 // (io::check_memory), so a lying header is an error message, not the OOM killer.
 uint64_t available_memory_bytes();
 
-// Types whose default member initialisers a LargeVector's resize skips, for buffers that
-// their producer writes in full (the gradient field's float3: zero-filling 2 GiB for a 512^3
-// volume took 2.4 s on one thread before the gradients were computed in parallel).
-// Specialise as std::true_type beside the type.
-template <class T>
-struct skip_default_init : std::false_type {};
-
 template <class T>
 struct LargeAllocator {
     using value_type = T;
@@ -57,7 +50,7 @@ struct LargeAllocator {
 
     template <class U>
     void construct(U* p) noexcept(noexcept(::new (static_cast<void*>(p)) U)) {
-        if constexpr (!skip_default_init<U>::value) ::new (static_cast<void*>(p)) U;
+        ::new (static_cast<void*>(p)) U;
     }
     template <class U, class... Args>
     void construct(U* p, Args&&... args) {

@@ -87,8 +87,8 @@ class GridSampler {
         GridSample s;
         s.density = density_at_voxel(i, j, k);
         if (with_gradient && gradients_) {
-            s.gradient = gradients_->gradient[index(i, j, k)];
-            s.gradient_length = gradients_->length[index(i, j, k)];
+            s.gradient = gradients_->at(index(i, j, k));
+            s.gradient_length = length_of(s.gradient);
             s.has_gradient = true;
         }
         return s;
@@ -123,13 +123,13 @@ class GridSampler {
         }
         s.density = float(d);
         if (with_gradient && gradients_) {
-            double gx = 0, gy = 0, gz = 0;
-            for (int n = 0; n < 8; ++n) {
-                const float3& g = gradients_->gradient[c[n]];
-                gx += w[n] * g.x;
-                gy += w[n] * g.y;
-                gz += w[n] * g.z;
-            }
+            // The stored halves weighted four lanes at a time, then scaled to world units.
+            Float4 sum = {0, 0, 0, 0};
+            const uint16_t* h = gradients_->packed.data();
+            for (int n = 0; n < 8; ++n) sum += float(w[n]) * halves_to_floats(h + 3 * c[n]);
+            const double gx = double(sum[0]) * gradients_->unit[0],
+                         gy = double(sum[1]) * gradients_->unit[1],
+                         gz = double(sum[2]) * gradients_->unit[2];
             s.gradient = {float(gx), float(gy), float(gz)};
             s.gradient_length = float(std::sqrt(gx * gx + gy * gy + gz * gz));
             s.has_gradient = true;

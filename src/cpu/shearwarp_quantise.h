@@ -99,12 +99,12 @@ struct Quantiser {
     const T* voxels = nullptr;
     const DensityLut* lut = nullptr;
     double scale = 1, offset = 0;
-    const float3* gradient = nullptr;  // null: no gradients
-    double inv_gmax = 0;               // 32767 / max gradient length
+    const GradientField* gradient = nullptr;  // null: no gradients
+    double inv_gmax = 0;                      // 32767 / max gradient length
     Quantiser(const Volume& volume, const GradientField* gradients, const T* v, const DensityLut& l)
         : voxels(v), lut(&l), scale(volume.density_scale()), offset(volume.density_offset()) {
         if (gradients && !gradients->empty()) {
-            gradient = gradients->gradient.data();
+            gradient = gradients;
             inv_gmax = gradients->max_length > 0 ? 32767.0 / gradients->max_length : 0.0;
         }
     }
@@ -115,7 +115,7 @@ struct Quantiser {
     SwSample at(size_t idx) const {
         SwSample s{};
         s.density = density(idx);
-        if (gradient) quantise_gradient(gradient[idx], inv_gmax, &s);
+        if (gradient) quantise_gradient(gradient->at(idx), inv_gmax, &s);
         return s;
     }
 };

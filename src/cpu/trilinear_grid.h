@@ -65,8 +65,8 @@ class TrilinearGrid {
 
     TrilinearGrid(const Volume& v, const GradientField* g)
         : voxels_(v.voxels<T>()),
-          gradients_(g && !g->empty() ? g->gradient.data() : nullptr),
-          gradient_count_(gradients_ ? g->gradient.size() : 0),
+          gradients_(g && !g->empty() ? g->packed.data() : nullptr),
+          unit_{g ? g->unit[0] : 1.0f, g ? g->unit[1] : 1.0f, g ? g->unit[2] : 1.0f, 0.0f},
           scale_(v.density_scale()),
           offset_(v.density_offset()) {
         const int64_t* n = n_;
@@ -200,32 +200,23 @@ class TrilinearGrid {
     // extension, SSE on x86-64 without -march flags).
     VVIS_HOT float3 gradient(const Cell& c) const {
         const size_t sx = step_[0], sy = step_[1], sz = step_[2];
-        const float3* p = gradients_ + c.base;
+        // Four halves from each corner (the field's three, and the next voxel's x, unused:
+        // the field has one half more at its end), decoded and scaled to world units.
+        const uint16_t* p = gradients_ + 3 * c.base;
+        const size_t hx = 3 * sx, hy = 3 * sy, hz = 3 * sz;
         const V4 x = splat(c.fx), y = splat(c.fy), z = splat(c.fz);
-        // Four floats from each corner, the fourth (the next voxel's x, unused) read only
-        // where a next voxel exists.
-        const auto corners = [&](auto load) __attribute__((always_inline)) {
-            const V4 g00 = lerp(load(p), load(p + sx), x),
-                     g10 = lerp(load(p + sy), load(p + sx + sy), x),
-                     g01 = lerp(load(p + sz), load(p + sx + sz), x),
-                     g11 = lerp(load(p + sy + sz), load(p + sx + sy + sz), x);
-            return lerp(lerp(g00, g10, y), lerp(g01, g11, y), z);
-        };
-        const V4 g = c.base + sx + sy + sz + 1 < gradient_count_
-                         ? corners([](const float3* q) { return load4(q); })
-                         : corners([](const float3* q) { return load3(q); });
+        const V4 g00 = lerp(load(p), load(p + hx), x),
+                 g10 = lerp(load(p + hy), load(p + hx + hy), x),
+                 g01 = lerp(load(p + hz), load(p + hx + hz), x),
+                 g11 = lerp(load(p + hy + hz), load(p + hx + hy + hz), x);
+        const V4 g = lerp(lerp(g00, g10, y), lerp(g01, g11, y), z) * unit_;
         return {g[0], g[1], g[2]};
     }
 
   private:
     typedef float V4 __attribute__((vector_size(16)));
-    static V4 load3(const float3* g) {
-        return V4{g->x, g->y, g->z, 0.0f};
-    }
-    static V4 load4(const float3* g) {
-        V4 v;
-        std::memcpy(&v, g, sizeof v);
-        return v;
+    static VVIS_HOT V4 load(const uint16_t* h) {
+        return halves_to_floats(h);
     }
     static V4 splat(float f) {
         return V4{f, f, f, f};
@@ -292,8 +283,8 @@ class TrilinearGrid {
     }
 
     const T* voxels_;
-    const float3* gradients_;
-    size_t gradient_count_;
+    const uint16_t* gradients_;
+    V4 unit_;  // the field's units, per axis (gradient.h)
     double scale_, offset_;
     int64_t n_[3] = {1, 1, 1};
     int64_t fixed_max_[3] = {0, 0, 0};
