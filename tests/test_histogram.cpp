@@ -69,6 +69,36 @@ TEST(Histogram, LowRange16BitDataFillsTheBinsOfItsOwnRange) {
     int64_t first_row = 0;
     for (int c = 0; c < 16; ++c) first_row += h2.count(0, c);
     EXPECT_EQ(first_row, 9);
+    // Fewer levels than bins (labels 0..9 in int16): each level its own bin; the range was
+    // widened to 256 levels, 10 of 256 bins used, the TF editor squeezed into a corner.
+    Volume labels({10, 1, 1}, VoxelType::Int16);
+    for (int i = 0; i < 10; ++i) labels.voxels<int16_t>()[i] = int16_t(-1000 + i);
+    labels.update_value_range();
+    const DensityRange lr = data_density_range(labels, 256);
+    EXPECT_NEAR(lr.lo, -0.5 / 9, 1e-9);  // int16 densities span min..max: 1/9 a level
+    EXPECT_NEAR(lr.hi, 1 + 0.5 / 9, 1e-9);
+    const Histogram1D lh = compute_histogram(labels, 256, lr);
+    EXPECT_EQ(std::count(lh.counts.begin(), lh.counts.end(), int64_t(1)), 10);
+    // 12-bit data with a stray value beyond 4095 (density 1): the range is 0..4095, the
+    // stray one in the last bin (the range used to reach 60000, 5 bins non-empty).
+    Volume ct({4097, 1, 1}, VoxelType::UInt16);
+    for (int i = 0; i < 4096; ++i) ct.voxels<uint16_t>()[i] = uint16_t(i);
+    ct.voxels<uint16_t>()[4096] = 60000;
+    ct.set_bits_stored(12);
+    ct.update_value_range();
+    const DensityRange cr = data_density_range(ct, 256);
+    EXPECT_NEAR(ct.density_low() + cr.lo * (ct.density_high() - ct.density_low()), -0.5, 1e-6);
+    EXPECT_NEAR(ct.density_low() + cr.hi * (ct.density_high() - ct.density_low()), 4095.5, 1e-6);
+    const Histogram1D ch = compute_histogram(ct, 256, cr);
+    EXPECT_EQ(ch.counts[0], 16);
+    EXPECT_EQ(ch.counts[255], 17) << "16 levels and the stray value";
+    // Every value beyond the clamp: all density 1, the default range.
+    Volume high({3, 1, 1}, VoxelType::UInt16);
+    for (int i = 0; i < 3; ++i) high.voxels<uint16_t>()[i] = uint16_t(5000 + i);
+    high.set_bits_stored(12);
+    high.update_value_range();
+    EXPECT_EQ(data_density_range(high, 256).lo, 0.0);
+    EXPECT_EQ(data_density_range(high, 256).hi, 1.0);
     // 8-bit and float data keep [0, 1].
     Volume u8({4, 1, 1}, VoxelType::UInt8);
     u8.update_value_range();

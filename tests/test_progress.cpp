@@ -1,6 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cstdio>
+#include <memory>
+#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -108,6 +111,43 @@ TEST(Progress, ConcurrentAdvanceCountsEverything) {
     std::fclose(f);
     EXPECT_EQ(count_of(out, "\n"), 10) << out;  // 10 .. 90 once each, then 100
     EXPECT_EQ(count_of(out, "threads: 100% ("), 1);
+}
+
+// The viewer's progress bar follows the work of the thread that opens the volume, not the
+// renderer's work on another thread at the same time (shear-warp's encodings used to drive
+// the open's bar). Work a Progress hands to other threads still reaches it.
+TEST(Progress, AnObserverSeesTheWorkOfItsOwnThread) {
+    struct Seen {
+        std::atomic<int64_t> calls{0};
+        std::string last_label;
+        std::mutex mutex;
+    };
+    auto seen = std::make_shared<Seen>();
+    const auto observe = [](void* user, const char* label, int64_t, int64_t) {
+        auto* s = static_cast<Seen*>(user);
+        ++s->calls;
+        std::lock_guard<std::mutex> lock(s->mutex);
+        s->last_label = label;
+    };
+    set_progress_observer(observe, seen.get(), seen);
+    {
+        Progress mine("mine", 4, false);
+        std::thread helper([&] { mine.advance(2); });  // its work, on another thread
+        helper.join();
+        mine.advance(2);
+    }
+    EXPECT_EQ(seen->calls.load(), 2);
+    std::thread other([] {
+        Progress theirs("theirs", 10, false);  // another thread's own work
+        theirs.advance(10);
+    });
+    other.join();
+    EXPECT_EQ(seen->calls.load(), 2);
+    EXPECT_EQ(seen->last_label, "mine");
+    set_progress_observer(nullptr, nullptr);
+    Progress after("after", 1, false);
+    after.advance(1);
+    EXPECT_EQ(seen->calls.load(), 2) << "removed";
 }
 
 }  // namespace vvis

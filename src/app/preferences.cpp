@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/error.h"
 #include "core/gradient.h"
 #include "core/io/io_util.h"
 
@@ -216,13 +217,17 @@ void save_preferences(const Preferences& p, const std::string& path, const Prefe
     {
         std::ifstream f(path, std::ios::binary);
         if (f) {
-            std::ostringstream all;
-            all << f.rdbuf();
-            existing = all.str();
+            // At most what load_preferences reads, and one byte more to tell a larger file.
+            existing.resize((size_t(1) << 20) + 1);
+            f.read(existing.data(), std::streamsize(existing.size()));
+            existing.resize(size_t(f.gcount()));
         }
     }
-    // A file larger than load_preferences reads is not the user's preferences: rewritten.
-    if (existing.size() > (1u << 20)) existing.clear();
+    // A file larger than preferences ever are is not the user's preferences (--prefs names
+    // the wrong file): refused, not replaced.
+    if (existing.size() > (size_t(1) << 20))
+        throw InputError(path, "preferences",
+                         "larger than 1 MiB, so not a preferences file: not replaced");
     const std::string text = merge_preferences_text(existing, p, loaded);
     io::write_file_atomic(
         path, [&](std::FILE* f) { io::write_bytes(f, text.data(), text.size(), path); });

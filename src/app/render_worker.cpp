@@ -15,6 +15,7 @@ RenderWorker::~RenderWorker() {
         std::lock_guard<std::mutex> lock(mutex_);
         stop_ = true;
         pending_.reset();
+        if (running_cancel_) running_cancel_->store(true);  // quitting waits for no frame
     }
     wake_.notify_all();
     thread_.join();
@@ -24,10 +25,11 @@ void RenderWorker::submit(RenderRequest request) {
     {
         std::lock_guard<std::mutex> lock(mutex_);
         newest_ = std::max(newest_, request.generation);
-        const bool preview = request.preview;
+        const bool keep =
+            request.preview && rendering_preview_ && request.scene.get() == rendering_scene_;
         pending_ = std::move(request);
         // A preview in progress finishes when a newer preview comes (the header says why).
-        if (running_cancel_ && !(preview && rendering_preview_)) running_cancel_->store(true);
+        if (running_cancel_ && !keep) running_cancel_->store(true);
     }
     wake_.notify_all();
 }
@@ -60,6 +62,7 @@ void RenderWorker::loop() {
             pending_.reset();
             rendering_ = true;
             rendering_preview_ = request.preview;
+            rendering_scene_ = request.scene.get();
             running_cancel_ = std::make_shared<std::atomic<bool>>(false);
             request.settings.cancel = running_cancel_;
         }
@@ -75,6 +78,7 @@ void RenderWorker::loop() {
         }
         std::lock_guard<std::mutex> lock(mutex_);
         rendering_ = false;
+        rendering_scene_ = nullptr;
         running_cancel_.reset();
         const bool stale = result.generation < newest_ && !result.preview;
         if ((stale || result.stats.cancelled) && result.error.empty()) {

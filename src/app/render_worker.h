@@ -2,7 +2,8 @@
 // blocks. submit() replaces whatever request is waiting. A full-quality frame being
 // rendered is cancelled by any newer request (RenderSettings::cancel: the renderer stops
 // at its next tile or scanline) and dropped. A preview frame being rendered is cancelled
-// only by a full-quality request (the mouse was released); a newer preview waits for it,
+// only by a full-quality request (the mouse was released) or a preview of another scene
+// (a volume or TF that replaced its own); a newer preview of its scene waits for it,
 // and the finished preview is shown although a newer view is waiting. Otherwise every
 // mouse move would cancel the preview in progress, and a renderer whose preview takes
 // longer than the time between two mouse events would show nothing while the user drags.
@@ -61,6 +62,7 @@ class RenderWorker {
     std::optional<RenderRequest> pending_;
     std::optional<RenderResult> done_;
     bool rendering_ = false, rendering_preview_ = false, stop_ = false;
+    const Scene* rendering_scene_ = nullptr;  // of the frame being rendered
     uint64_t newest_ = 0, dropped_ = 0;
     std::shared_ptr<std::atomic<bool>> running_cancel_;           // the frame being rendered
     std::map<std::string, std::unique_ptr<Renderer>> renderers_;  // worker thread only

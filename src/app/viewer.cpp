@@ -190,8 +190,9 @@ void Viewer::open_volume_in_background(const std::string& path, const ReadOption
     std::optional<TransferFunction> keep;
     if (tf_is_users_) keep = tf_;
     const uint64_t version = tf_version_;
-    set_progress_observer(open_progress_observer, job.get(), job);
     open_thread_ = std::thread([job, path, read, filter, keep, version] {
+        // This thread's work only: the renderer's (shear-warp's encodings) stays off the bar.
+        set_progress_observer(open_progress_observer, job.get(), job);
         std::optional<LoadedVolume> result;
         std::string error;
         try {
@@ -229,18 +230,15 @@ void Viewer::show_volume(LoadedVolume l) {
     // the previous volume, TF and scene stay as they were. The preference may have changed
     // while the volume loaded in the background, and so may the user's TF (opened or
     // edited meanwhile): the scene is then made again with the TF as it is now.
-    if (l.gradients->filter != prefs_.gradient_filter) {
-        if (tf_is_users_) l.tf = tf_;
-        derive_from_gradients(&l, prefs_.gradient_filter);
-    } else if (tf_is_users_ && (!l.kept_tf || l.tf_version != tf_version_)) {
-        l.tf = tf_;
+    // The TF the scene must have: the user's as it is now, or the volume's automatic one.
+    const bool tf_stale =
+        l.kept_tf != tf_is_users_ || (tf_is_users_ && l.tf_version != tf_version_);
+    if (tf_stale) l.tf = tf_is_users_ ? tf_ : l.automatic;
+    if (l.gradients->filter != prefs_.gradient_filter)
+        derive_from_gradients(&l, prefs_.gradient_filter);  // the scene too, with l.tf
+    else if (tf_stale)
         l.scene = std::make_shared<const Scene>(
             prepare_scene(*l.volume, l.tf, scene_options(l.gradients, prefs_.gradient_filter)));
-    } else if (!tf_is_users_ && l.kept_tf) {  // "Automatic" was chosen meanwhile
-        l.tf = l.automatic;
-        l.scene = std::make_shared<const Scene>(
-            prepare_scene(*l.volume, l.tf, scene_options(l.gradients, prefs_.gradient_filter)));
-    }
     isovalue_ = l.isovalue;
     volume_ = std::move(l.volume);  // the scene points at *volume_, which does not move
     gradients_ = std::move(l.gradients);
@@ -474,6 +472,8 @@ void Viewer::request_render() {
             shown_preview_ = preview;  // re-rendered on release when it was one
         } catch (const std::exception& e) {
             show_error(e.what());
+            shown_generation_ = generation_;  // settled: the error is what this view shows
+            shown_preview_ = false;
         }
         return;
     }
@@ -537,6 +537,12 @@ void Viewer::frame() {
     if (std::optional<RenderResult> r = worker_.take()) {
         if (!r->error.empty()) {
             show_error(r->error);
+            // Settled: the error is what this view shows (else `wait` and the idle loop
+            // would wait for a frame that never comes).
+            if (r->generation >= shown_generation_) {
+                shown_generation_ = r->generation;
+                shown_preview_ = false;
+            }
         } else if (r->generation >= shown_generation_) {
             show_image(std::move(r->image));
             frame_ms_ = r->stats.total_ms;

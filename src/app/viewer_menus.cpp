@@ -265,8 +265,8 @@ void Viewer::start_convert() {
         ro.spacing =
             Spacing{std::max(1e-6f, convert_spacing_[0]), std::max(1e-6f, convert_spacing_[1]),
                     std::max(1e-6f, convert_spacing_[2])};
-    set_progress_observer(convert_progress_observer, job.get(), job);
     convert_thread_ = std::thread([job, in, out, ro] {
+        set_progress_observer(convert_progress_observer, job.get(), job);  // this thread's work
         std::string message;
         try {
             check_outputs({in}, {{out, "output"}});

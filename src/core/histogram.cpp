@@ -87,13 +87,19 @@ int gradient_bin(double gradient_length, double gradient_max, int bins) {
 DensityRange data_density_range(const Volume& vol, int bins) {
     DensityRange r;
     if (vol.type() != VoxelType::UInt16 && vol.type() != VoxelType::Int16) return r;
-    const double vmin = vol.value_min(), vmax = vol.value_max();
     const double scale = vol.density_scale(), offset = vol.density_offset();
-    if (!(vmax > vmin) || !(scale > 0) || bins < 1) return r;
-    const double levels = vmax - vmin + 1;
-    const double per_bin = std::ceil(levels / bins);
+    if (!(scale > 0) || bins < 1) return r;
+    // The stored values that map into [0, 1] (a 12-bit scan's stray 60000 is density 1).
+    const double vmin = std::max(vol.value_min(), vol.density_low()),
+                 vmax = std::min(vol.value_max(), vol.density_high());
+    if (!(vmax > vmin)) return r;
+    const double levels = std::round(vmax - vmin) + 1;
     r.lo = (vmin - 0.5) * scale + offset;
-    r.hi = r.lo + per_bin * bins * scale;
+    // Whole levels per bin where that widens the range by at most a quarter; else (fewer
+    // levels than bins, or a little more) the range of the levels themselves: with at most
+    // as many levels as bins each level then has a bin of its own.
+    const double per_bin = std::ceil(levels / bins);
+    r.hi = r.lo + (per_bin * bins <= 1.25 * levels ? per_bin * bins : levels) * scale;
     return r;
 }
 

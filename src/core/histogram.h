@@ -43,8 +43,9 @@ struct DensityRange {
 };
 
 // [0, 1] for 8-bit and float data (float densities span the data's min..max already); for
-// 16-bit data the stored values' min..max, widened so that each of `bins` bins holds the
-// same whole number of levels, their edges half a level from the values.
+// 16-bit data the stored values' min..max (of those the density map does not clamp), their
+// edges half a level from the values, widened where that costs at most a quarter of the
+// range so that each of `bins` bins holds the same whole number of levels.
 DensityRange data_density_range(const Volume& vol, int bins);
 
 struct Histogram1D {

@@ -6,6 +6,16 @@
 
 namespace vvis {
 
+struct ProgressObserverSlot {
+    ProgressObserver observer = nullptr;
+    void* user = nullptr;
+    std::shared_ptr<void> owner;
+};
+
+namespace {
+thread_local std::shared_ptr<const ProgressObserverSlot> t_observer;
+}  // namespace
+
 namespace {
 std::atomic<bool> g_progress_enabled{true};
 constexpr int64_t kTerminalIntervalNs = 100'000'000;  // at most ~10 prints a second
@@ -30,7 +40,8 @@ Progress::Progress(const std::string& label, int64_t total, bool show, std::FILE
       total_(std::max<int64_t>(total, 0)),
       show_(show && progress_enabled() && out != nullptr),
       out_(out),
-      start_(Clock::now()) {
+      start_(Clock::now()),
+      observer_(t_observer) {
     if (show_) terminal_ = ::isatty(::fileno(out_)) == 1;
 }
 
@@ -41,25 +52,17 @@ Progress::~Progress() {
     }
 }
 
-namespace {
-struct ObserverSlot {
-    ProgressObserver observer = nullptr;
-    void* user = nullptr;
-    std::shared_ptr<void> owner;
-};
-std::shared_ptr<const ObserverSlot> g_observer;  // std::atomic_load / atomic_store only
-}  // namespace
-
 void set_progress_observer(ProgressObserver observer, void* user, std::shared_ptr<void> owner) {
-    std::shared_ptr<const ObserverSlot> slot;
-    if (observer) slot = std::make_shared<const ObserverSlot>(ObserverSlot{observer, user, owner});
-    std::atomic_store(&g_observer, slot);
+    std::shared_ptr<const ProgressObserverSlot> slot;
+    if (observer)
+        slot = std::make_shared<const ProgressObserverSlot>(
+            ProgressObserverSlot{observer, user, std::move(owner)});
+    t_observer = std::move(slot);
 }
 
 void Progress::advance(int64_t n) {
     const int64_t now_done = done_.fetch_add(n, std::memory_order_relaxed) + n;
-    if (const std::shared_ptr<const ObserverSlot> o = std::atomic_load(&g_observer))
-        o->observer(o->user, label_.c_str(), now_done, total_);
+    if (observer_) observer_->observer(observer_->user, label_.c_str(), now_done, total_);
     if (!show_ || finished_.load(std::memory_order_relaxed)) return;
     const double fraction =
         total_ > 0 ? double(std::clamp<int64_t>(now_done, 0, total_)) / double(total_) : 1.0;

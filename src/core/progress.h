@@ -22,13 +22,16 @@ namespace vvis {
 void set_progress_enabled(bool enabled);
 bool progress_enabled();
 
-// An observer that sees every Progress, shown or not (the viewer's progress bars): called
-// from the working threads with the label, units done and total; must be thread-safe.
-// nullptr removes it. The function and user are swapped as one, and owner (when given)
-// keeps user alive for calls that started before the observer was removed or replaced.
+// An observer of the calling thread's work (the viewer's progress bars): it sees every
+// Progress constructed on the thread that installed it, shown or not, and is called from
+// the working threads of that Progress (oneTBB's) with the label, units done and total; it
+// must be thread-safe. Other threads' Progress objects (the viewer's renderer, while a
+// volume opens in the background) do not reach it. nullptr removes it. A Progress keeps the
+// observer it started with, and owner (when given) keeps user alive as long as that is.
 using ProgressObserver = void (*)(void* user, const char* label, int64_t done, int64_t total);
 void set_progress_observer(ProgressObserver observer, void* user,
                            std::shared_ptr<void> owner = nullptr);
+struct ProgressObserverSlot;
 
 class Progress {
   public:
@@ -71,6 +74,7 @@ class Progress {
     std::atomic<int> next_decile_{1};        // plain: next multiple of 10 % to print
     std::atomic<bool> finished_{false};
     std::mutex print_mutex_;
+    std::shared_ptr<const ProgressObserverSlot> observer_;  // the constructing thread's
 };
 
 }  // namespace vvis

@@ -398,6 +398,44 @@ TEST(Viewer, YourTransferFunctionStaysWhenAnotherVolumeOpens) {
     EXPECT_LT(psnr(read_image(f("auto.png")), mine_img), 40) << "the two TFs look different";
 }
 
+TEST(Viewer, ARendererErrorSettlesTheView) {
+    if (!have_display()) GTEST_SKIP() << "no DISPLAY (scripts/test runs this under xvfb-run)";
+    TempDir dir;
+    // Stacks far beyond the memory: the texture renderer refuses them. The view used to
+    // wait for a frame that never came (`wait` timed out after 120 s, the loop spun).
+    write_text(dir.file("big.conf"), "texture_size_exponent = 14\nslices_exponent = 14\n");
+    const auto t0 = std::chrono::steady_clock::now();
+    const RunResult r = run_script(dir, "renderer texture\nwait\nexpect-error\nquit\n", 160, 120,
+                                   dir.file("big.conf"));
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("texture-size"), std::string::npos) << r.output;
+    EXPECT_LT(s, 30) << "seconds";
+}
+
+TEST(Viewer, AutomaticChosenWhileAVolumeOpensWinsOverAGradientFilterChange) {
+    if (!have_display()) GTEST_SKIP() << "no DISPLAY (scripts/test runs this under xvfb-run)";
+    TempDir dir;
+    const auto f = [&](const std::string& n) { return dir.file(n); };
+    ASSERT_EQ(run_vvis("generate ml 96 -o " + q(f("ml.nhdr"))).status, 0);
+    ASSERT_EQ(run_vvis("tf suggest " + q(f("ml.nhdr")) + " --write-tf " + q(f("auto.xml"))).status,
+              0);
+    ASSERT_EQ(run_vvis("tf suggest " + kSample + " --write-tf " + q(f("mine.xml"))).status, 0);
+    // The user's TF, then a background open, then Automatic and another gradient filter
+    // before it is done: the new volume must get its own automatic TF (the filter change
+    // used to bring the user's TF back).
+    const RunResult r =
+        run_script(dir,
+                   "tf-open " + f("mine.xml") + "\nopen-background " + f("ml.nhdr") +
+                       "\ntf-automatic\ngradient-filter fourth-order\nwait\n"
+                       "tf-save " +
+                       f("out.xml") + "\nquit\n",
+                   160, 120);
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_EQ(transfer_function_to_xml(load_transfer_function(f("out.xml"))),
+              transfer_function_to_xml(load_transfer_function(f("auto.xml"))));
+}
+
 TEST(Viewer, AnEmptyViewerSettlesAndWaits) {
     if (!have_display()) GTEST_SKIP() << "no DISPLAY (scripts/test runs this under xvfb-run)";
     TempDir dir;
@@ -498,6 +536,13 @@ TEST(Preferences, SavingKeepsCommentsUnknownKeysAndWhatTheSessionDidNotChange) {
     const app::Preferences back = app::load_preferences(path, &warnings);
     ASSERT_EQ(warnings.size(), 1u) << "only the unknown key's warning";
     EXPECT_EQ(app::preferences_to_text(back), app::preferences_to_text(later));
+    // A file far larger than preferences (a --prefs naming the wrong file) is refused.
+    {
+        std::ofstream big(dir.file("big.conf"), std::ios::binary);
+        big << std::string((1 << 20) + 10, 'x');
+    }
+    EXPECT_THROW(app::save_preferences(later, dir.file("big.conf"), &now), InputError);
+    EXPECT_EQ(read_text(dir.file("big.conf")).size(), size_t((1 << 20) + 10)) << "untouched";
     // Without a file: every preference, as before.
     EXPECT_EQ(app::merge_preferences_text("", later, &now), app::preferences_to_text(later));
 }
