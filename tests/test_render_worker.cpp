@@ -45,6 +45,18 @@ app::RenderRequest request(const WorkerScene& w, uint64_t generation, bool previ
     return r;
 }
 
+// The last result shown once the worker is idle (within a minute).
+std::optional<app::RenderResult> last_result(app::RenderWorker& worker) {
+    std::optional<app::RenderResult> last;
+    const Clock::time_point t0 = Clock::now();
+    while ((worker.busy() || !last) && Clock::now() - t0 < std::chrono::seconds(60)) {
+        if (std::optional<app::RenderResult> r = worker.take()) last = std::move(r);
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    if (std::optional<app::RenderResult> r = worker.take()) last = std::move(r);
+    return last;
+}
+
 TEST(RenderWorker, PreviewsShowWhileNewerPreviewsKeepComing) {
     const WorkerScene w = worker_scene();
     app::RenderWorker worker;
@@ -75,13 +87,7 @@ TEST(RenderWorker, AFullFrameInProgressIsCancelledByANewerOneAndNeverShown) {
     worker.submit(request(w, 1, false));
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     worker.submit(request(w, 2, false));
-    std::optional<app::RenderResult> last;
-    const Clock::time_point t0 = Clock::now();
-    while ((worker.busy() || !last) && Clock::now() - t0 < std::chrono::seconds(60)) {
-        if (std::optional<app::RenderResult> r = worker.take()) last = std::move(r);
-        std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    }
-    if (std::optional<app::RenderResult> r = worker.take()) last = std::move(r);
+    const std::optional<app::RenderResult> last = last_result(worker);
     ASSERT_TRUE(last.has_value());
     EXPECT_EQ(last->generation, 2u);
     EXPECT_FALSE(last->stats.cancelled);
@@ -95,13 +101,7 @@ TEST(RenderWorker, ReleasingTheMouseCancelsThePreviewInProgress) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     const Clock::time_point t_full = Clock::now();
     worker.submit(request(w, 2, false));
-    std::optional<app::RenderResult> last;
-    const Clock::time_point t0 = Clock::now();
-    while ((worker.busy() || !last) && Clock::now() - t0 < std::chrono::seconds(60)) {
-        if (std::optional<app::RenderResult> r = worker.take()) last = std::move(r);
-        std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    }
-    if (std::optional<app::RenderResult> r = worker.take()) last = std::move(r);
+    const std::optional<app::RenderResult> last = last_result(worker);
     ASSERT_TRUE(last.has_value());
     EXPECT_EQ(last->generation, 2u);
     EXPECT_FALSE(last->preview);

@@ -127,6 +127,23 @@ class FirstHit {
     bool hit_ = false;
 };
 
+// The crossing of f in [lo, hi] (f(lo) = flo, f(hi) of the other sign or 0) to a bracket
+// below tolerance, by bisection: the bracket's middle.
+template <class F>
+double bisect(double lo, double hi, double flo, double tolerance, F f) {
+    while (hi - lo > tolerance) {
+        const double mid = 0.5 * (lo + hi);
+        const double fm = f(mid);
+        if ((fm < 0) == (flo < 0) && fm != 0) {
+            lo = mid;
+            flo = fm;
+        } else {
+            hi = mid;
+        }
+    }
+    return 0.5 * (lo + hi);
+}
+
 template <class T>
 double density_at(const GridSampler<T>& s, Interpolation interp, const Vec3& o, const Vec3& d,
                   double t, const double inv_sp[3]) {
@@ -158,21 +175,10 @@ bool find_iso(const GridSampler<T>& sampler, const Scene& scene, const RenderSet
         const double fb = density_at(sampler, settings.interpolation, o, d, tb, inv_sp) - iso;
         ++taken;
         if ((fa < 0) != (fb < 0) || fb == 0) {
-            double lo = ta, hi = tb, flo = fa;
-            // Bisection to a bracket below 1e-4 voxel (of the finest spacing).
-            while (hi - lo > 1e-4 * min_spacing) {
-                const double mid = 0.5 * (lo + hi);
-                const double fm =
-                    density_at(sampler, settings.interpolation, o, d, mid, inv_sp) - iso;
+            *t_hit = bisect(ta, tb, fa, 1e-4 * min_spacing, [&](double t) {
                 ++taken;
-                if ((fm < 0) == (flo < 0) && fm != 0) {
-                    lo = mid;
-                    flo = fm;
-                } else {
-                    hi = mid;
-                }
-            }
-            *t_hit = 0.5 * (lo + hi);
+                return density_at(sampler, settings.interpolation, o, d, t, inv_sp) - iso;
+            });
             return true;
         }
         ta = tb;
@@ -237,23 +243,15 @@ class Iso {
                 p[1] = prev_[1] + w * (s.y - prev_[1]);
                 p[2] = prev_[2] + w * (s.z - prev_[2]);
             };
-            double lo = ta, hi = tb, flo = prev_f_, p[3];
-            while (hi - lo > 1e-4 * min_spacing_) {
-                const double mid = 0.5 * (lo + hi);
-                at(mid, p);
-                const double fm =
-                    double(
-                        sampler_.sample(settings_.interpolation, p[0], p[1], p[2], false).density) -
-                    iso_;
+            double p[3];
+            const double t_hit = bisect(ta, tb, prev_f_, 1e-4 * min_spacing_, [&](double tm) {
+                at(tm, p);
                 ++refined_;
-                if ((fm < 0) == (flo < 0) && fm != 0) {
-                    lo = mid;
-                    flo = fm;
-                } else {
-                    hi = mid;
-                }
-            }
-            at(0.5 * (lo + hi), p);
+                return double(sampler_.sample(settings_.interpolation, p[0], p[1], p[2], false)
+                                  .density) -
+                       iso_;
+            });
+            at(t_hit, p);
             return shade(p[0], p[1], p[2]);
         }
         prev_f_ = f;
