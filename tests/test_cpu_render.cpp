@@ -255,6 +255,32 @@ TEST(CpuRender, SkippingChangesTheWorkNotTheImage) {
     }
 }
 
+// A constant gradient is the largest everywhere: interpolated lengths can round above the
+// field's max_length, and a box whose gradient range ends at 1 must still hold them (it
+// dropped them in raycast-2 and reference once the gradients were stored as halves: a
+// 2^3 ramp lost 15 % of its alpha). The same image as a box reaching 1.01.
+TEST(CpuRender, ABoxUpToTheLargestGradientHoldsAConstantGradient) {
+    register_cpu_renderers();
+    for (const Dims& dims : {Dims{2, 2, 2}, Dims{32, 32, 32}}) {
+        const Volume v = make_ramp(dims, VoxelType::UInt8, {1, 1, 1}, 255.0 / dims.x, 0, 0);
+        TransferFunction to1, beyond;
+        TfItem item = box_item(0.05, 1.0, {0.3f, 0.2f, 0.1f}, 0.4, {0.5f, 0.5f, 0.5f});
+        to1.items = {item};
+        std::get<BoxItem>(item.shape).gradient.max = 1.01;
+        beyond.items = {item};
+        SceneOptions so;
+        so.need_gradients = true;
+        View view = small_view(24, 24);
+        view.azimuth = 30;
+        view.elevation = 20;
+        for (const char* name : {"raycast-1", "raycast-2", "reference"}) {
+            const Image a = render(name, prepare_scene(v, to1, so), view, RenderSettings{});
+            const Image b = render(name, prepare_scene(v, beyond, so), view, RenderSettings{});
+            EXPECT_LE(max_abs_error(a, b), 1e-6) << name << " " << dims.x;
+        }
+    }
+}
+
 TEST(CpuRender, EarlyTerminationErrorIsBoundedByOneMinusThreshold) {
     const Volume v = make_constant({9, 9, 33}, VoxelType::UInt8, 200);
     TransferFunction tf;

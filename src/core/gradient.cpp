@@ -165,9 +165,10 @@ GradientField compute_gradients(const Volume& vol, GradientFilter filter) {
     double range = std::fabs(density(vol.value_max()) - density(vol.value_min()));
     if (!(range > 0) || !std::isfinite(range)) range = 1;
     const Spacing& sp = vol.spacing();
-    field.unit[0] = float(range / sp.x);
-    field.unit[1] = float(range / sp.y);
-    field.unit[2] = float(range / sp.z);
+    constexpr double kHeadroom = 8192;  // 2^13: stored numbers up to 4.83 * 2^13 (gradient.h)
+    field.unit[0] = float(range / (sp.x * kHeadroom));
+    field.unit[1] = float(range / (sp.y * kHeadroom));
+    field.unit[2] = float(range / (sp.z * kHeadroom));
 
     Progress progress("gradients", vol.voxel_count());
     std::mutex max_mutex;

@@ -128,12 +128,15 @@ inline const char* gradient_filter_names() {
 
 // The gradient per voxel, 6 bytes each (it was 16: float components and length). Each
 // component is stored as a half of g_a / unit[a], unit[a] = (the data's density range) /
-// spacing_a: the stencils' weights bound |g_a| spacing_a by 3.34 times the density range,
-// so the stored numbers lie within +-3.34 whatever the data type, spacing or range, and a
-// half's 11 significant bits give every component to 2^-11 of itself (0.03 degrees of
-// direction; a 16-bit scan's adjacent levels are normals, not subnormals). Lengths are
-// those of the decoded components (length_of), so max_length, the bricks' ranges, the
-// histograms and the renderers agree on every voxel.
+// (spacing_a 2^13): the stencils' weights bound |g_a| spacing_a by 4.83 times the density
+// range (fourth order's face stencil; central: 2), so the stored numbers lie within +-39 567
+// (a half reaches 65 504) whatever the data type, spacing or range, and a half's 11
+// significant bits give every component to within 2^-11 of itself (0.03 degrees of
+// direction). The 2^13 keeps small gradients normal: a half's smallest normal is 7.5e-9 of
+// the range per voxel, 1/2000 of one level of full-range 16-bit data. Lengths are those of
+// the decoded components (length_of), so max_length, the bricks' ranges, the histograms and
+// the renderers agree on every voxel; interpolated lengths can exceed max_length by a
+// rounding, so the TF's gradient coordinate is clamped to 1 (segment_sample).
 struct GradientField {
     Dims dims;
     GradientFilter filter = GradientFilter::Central;

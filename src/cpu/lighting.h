@@ -2,6 +2,7 @@
 // -grad/|grad|, two-sided; where the gradient vanishes the lighting terms are 0.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 
 #include "classify/segment.h"
@@ -27,9 +28,12 @@ inline Vec3f to_vec3f(const Vec3& v) {
     return {float(v.x), float(v.y), float(v.z)};
 }
 
+// The TF's gradient coordinate is at most 1: an interpolated length can exceed the field's
+// max_length by a rounding, and items test their gradient ranges exactly (a box up to 1
+// dropped those samples: raycast-2 on a 2^3 ramp lost 15 % of its alpha).
 inline SegmentSample segment_sample(const GridSample& s, double inv_gradient_max) {
     return {s.density,
-            float(s.gradient_length * inv_gradient_max),
+            std::min(1.0f, float(s.gradient_length * inv_gradient_max)),
             {-s.gradient.x, -s.gradient.y, -s.gradient.z}};
 }
 
