@@ -13,10 +13,7 @@ struct ProgressObserverSlot {
 };
 
 namespace {
-thread_local std::shared_ptr<const ProgressObserverSlot> t_observer;
-}  // namespace
-
-namespace {
+thread_local std::shared_ptr<const ProgressObserverSlot> t_observer;  // set_progress_observer
 std::atomic<bool> g_progress_enabled{true};
 constexpr int64_t kTerminalIntervalNs = 100'000'000;  // at most ~10 prints a second
 }  // namespace

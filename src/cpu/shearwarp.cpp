@@ -443,7 +443,7 @@ const SwVoxels* ShearWarpRenderer::voxel_field_for(const Scene& scene) {
     voxels_.reset();
     bins_.reset();  // made from the field
     // Without gradients the encodings read the voxels through a LUT (8/16 bit) about as
-    // fast as a copy; with them, quantising the float gradients is most of a build.
+    // fast as a copy; with them, decoding and quantising the gradients is most of a build.
     const uint64_t bytes = uint64_t(scene.volume->dims().count()) * (sizeof(SwSample) + 2);
     if (!has_gradients || bytes > available_memory_bytes() / 4) return nullptr;
     voxels_ = std::make_shared<const SwVoxels>(

@@ -114,7 +114,7 @@ struct ShearWarpEncoding {
 
 // The volume's voxels as quantised samples (x fastest), what the encodings' samples are
 // copied from: it depends on the volume and its gradients only, so after a TF edit the
-// encodings are rebuilt from it without reading and quantising the float gradients again
+// encodings are rebuilt from it without decoding and quantising the gradients again
 // (as VolPack classifies from the raw voxels that vpVolumeNormals makes once per volume).
 // 8 bytes per voxel (+ 1 or 2 for x_major).
 struct SwVoxels {
